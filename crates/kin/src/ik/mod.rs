@@ -1,0 +1,8 @@
+//! Inverse kinematics (§4.4): the thesis's numeric "recursive method" for any robot, and a
+//! closed form with every configuration for robots with a spherical wrist.
+
+mod analytic;
+mod numeric;
+
+pub use analytic::{AnalyticSolution, Configuration, Elbow, Shoulder, Wrist};
+pub use numeric::{Inverse, IkOptions, IkSolution, LimitPolicy};

@@ -1,0 +1,248 @@
+//! The "recursive method" (§4.4.2, Fig. 4.13): from the current joints repeat
+//! `Δx = x* − f(θ)`, `Δθ = J⁺ Δx`, `θ ← θ + Δθ` until both errors are within tolerance or the
+//! iteration budget is spent.
+
+use nalgebra::{Vector3, Vector6};
+
+use crate::jacobian::{rotation_angle, rotation_error};
+use crate::pinv::{damped_least_squares, greville};
+use crate::{JointVector, KinError, Pose, Robot, DOF};
+
+/// Which inverse of the Jacobian makes the step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Inverse {
+    /// Greville's minimum-norm pseudoinverse (Annex III), as the thesis does.
+    Greville,
+    /// SVD damped least squares with damping `lambda` (mm).
+    Damped { lambda: f64 },
+}
+
+/// What happens when a step would carry a joint past its limit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LimitPolicy {
+    /// Hold the joint at the limit (the thesis's behaviour, §5.1).
+    Hold,
+    /// Let joints pass their limits (for analysis only).
+    Ignore,
+}
+
+/// Options of the numeric inverse kinematics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IkOptions {
+    /// Position tolerance, mm. Default 0.5 (thesis §5.1.3).
+    pub position_tolerance_mm: f64,
+    /// Orientation tolerance, deg. Default 0.1.
+    pub orientation_tolerance_deg: f64,
+    /// Iteration budget. Default 100.
+    pub max_iterations: usize,
+    /// Default [`Inverse::Greville`].
+    pub inverse: Inverse,
+    /// Default [`LimitPolicy::Hold`].
+    pub limits: LimitPolicy,
+    /// Largest change of any joint in one iteration, deg; a larger step is scaled down as a
+    /// whole, keeping its direction. Default `None` (unlimited, as the thesis).
+    pub max_step_deg: Option<f64>,
+    /// Keep the joints after every iteration in [`IkSolution::iterations_q`]. Default false.
+    pub record_iterations: bool,
+}
+
+impl Default for IkOptions {
+    fn default() -> Self {
+        Self {
+            position_tolerance_mm: 0.5,
+            orientation_tolerance_deg: 0.1,
+            max_iterations: 100,
+            inverse: Inverse::Greville,
+            limits: LimitPolicy::Hold,
+            max_step_deg: None,
+            record_iterations: false,
+        }
+    }
+}
+
+/// The outcome of a numeric solve. Not converging is a status, not an error: the best
+/// attempt and its distance from the target are kept (see [`IkSolution::into_result`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct IkSolution {
+    /// Final joints, rad.
+    pub q: JointVector,
+    pub converged: bool,
+    /// Iterations run (0 when the start already was within tolerance).
+    pub iterations: usize,
+    pub position_error_mm: f64,
+    pub orientation_error_deg: f64,
+    /// Joints that were held at a limit during the solve.
+    pub limited: [bool; DOF],
+    /// Joints after each iteration, when requested.
+    pub iterations_q: Vec<JointVector>,
+}
+
+impl IkSolution {
+    /// The solution if it converged, else [`KinError::Unreachable`] with the distances.
+    pub fn into_result(self) -> Result<IkSolution, KinError> {
+        if self.converged {
+            Ok(self)
+        } else {
+            Err(KinError::Unreachable {
+                iterations: self.iterations,
+                position_error_mm: self.position_error_mm,
+                orientation_error_deg: self.orientation_error_deg,
+            })
+        }
+    }
+}
+
+impl Robot {
+    /// Numeric inverse kinematics of the TCP from `seed` (rad) towards `target` (world frame).
+    ///
+    /// The step works in the world frame with the TCP as reference point: `Δx = [p* − p; ω]`
+    /// with `ω` the rotation vector from the current to the target orientation, so a
+    /// minimum-norm inverse is independent of how the world is rotated. Errors only for
+    /// non-finite input.
+    pub fn ik_numeric(&self, target: &Pose, seed: &JointVector, options: &IkOptions) -> Result<IkSolution, KinError> {
+        if !target.is_finite() {
+            return Err(KinError::NotFinite { what: "target pose".into(), value: f64::NAN });
+        }
+        if let Some(v) = seed.iter().find(|v| !v.is_finite()) {
+            return Err(KinError::NotFinite { what: "seed joint".into(), value: *v });
+        }
+        let tol_rot = options.orientation_tolerance_deg.to_radians();
+        let max_step = options.max_step_deg.map(f64::to_radians);
+        let mut q = *seed;
+        let mut limited = [false; DOF];
+        let mut iterations_q = Vec::new();
+        let mut pose = self.tcp_pose(&q);
+        let (mut e_pos, mut e_rot) = errors(&pose, target);
+        let mut iterations = 0;
+        while (e_pos > options.position_tolerance_mm || e_rot > tol_rot) && iterations < options.max_iterations {
+            let dx = twist_error(&pose, target, e_rot);
+            let j = self.jacobian(&q);
+            let pinv = match options.inverse {
+                Inverse::Greville => greville(&j),
+                Inverse::Damped { lambda } => damped_least_squares(&j, lambda),
+            };
+            let mut dq = pinv * dx;
+            if let Some(limit) = max_step {
+                let largest = dq.amax();
+                if largest > limit {
+                    dq *= limit / largest;
+                }
+            }
+            for (qi, d) in q.iter_mut().zip(dq.iter()) {
+                *qi += d;
+            }
+            if options.limits == LimitPolicy::Hold {
+                for (l, c) in limited.iter_mut().zip(self.clamp_to_limits(&mut q)) {
+                    *l |= c;
+                }
+            }
+            iterations += 1;
+            if options.record_iterations {
+                iterations_q.push(q);
+            }
+            pose = self.tcp_pose(&q);
+            (e_pos, e_rot) = errors(&pose, target);
+        }
+        Ok(IkSolution {
+            q,
+            converged: e_pos <= options.position_tolerance_mm && e_rot <= tol_rot,
+            iterations,
+            position_error_mm: e_pos,
+            orientation_error_deg: e_rot.to_degrees(),
+            limited,
+            iterations_q,
+        })
+    }
+}
+
+fn errors(current: &Pose, target: &Pose) -> (f64, f64) {
+    ((target.position_mm - current.position_mm).norm(), rotation_angle(&current.rotation, &target.rotation))
+}
+
+/// `[p* − p; ω]` with `ω` along the small-rotation error vector and as long as the angle.
+fn twist_error(current: &Pose, target: &Pose, angle: f64) -> Vector6<f64> {
+    let dp = target.position_mm - current.position_mm;
+    let delta = rotation_error(&current.rotation, &target.rotation);
+    let n = delta.norm();
+    let omega = if n > 1e-12 {
+        delta * (angle / n)
+    } else if angle > 1.0 {
+        half_turn_axis(&(target.rotation * current.rotation.transpose())) * angle
+    } else {
+        delta
+    };
+    Vector6::new(dp.x, dp.y, dp.z, omega.x, omega.y, omega.z)
+}
+
+/// Axis of a rotation by π: the column of `(R + I)/2` with the largest norm.
+fn half_turn_axis(r: &nalgebra::Matrix3<f64>) -> Vector3<f64> {
+    let s = (r + nalgebra::Matrix3::identity()) / 2.0;
+    let k = (0..3).max_by(|&a, &b| s.column(a).norm().total_cmp(&s.column(b).norm())).unwrap_or(0);
+    s.column(k).normalize()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn reaches_a_target_from_a_nearby_seed() {
+        let robot = Robot::builtin("manutec-r3").unwrap();
+        let goal = [0.3, 0.2, 0.4, 0.5, -0.6, 0.7];
+        let target = robot.tcp_pose(&goal);
+        let seed = goal.map(|v| v + 0.2);
+        let sol = robot.ik_numeric(&target, &seed, &IkOptions::default()).unwrap();
+        assert!(sol.converged, "{sol:?}");
+        assert!(sol.position_error_mm <= 0.5 && sol.orientation_error_deg <= 0.1);
+    }
+
+    #[test]
+    fn records_every_iteration() {
+        let robot = Robot::builtin("kraft").unwrap();
+        let goal = robot.home.map(|v| v + 0.1);
+        let target = robot.tcp_pose(&goal);
+        let options = IkOptions { record_iterations: true, ..IkOptions::default() };
+        let sol = robot.ik_numeric(&target, &robot.home, &options).unwrap();
+        assert!(sol.converged);
+        assert_eq!(sol.iterations_q.len(), sol.iterations);
+        assert_eq!(sol.iterations_q.last(), Some(&sol.q));
+    }
+
+    #[test]
+    fn unreachable_pose_reports_the_distance() {
+        let robot = Robot::builtin("manutec-r3").unwrap();
+        let target = Pose::from_xyz_rpy(5000.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let sol = robot.ik_numeric(&target, &[0.0; 6], &IkOptions::default()).unwrap();
+        assert!(!sol.converged);
+        let e = sol.into_result().unwrap_err();
+        let KinError::Unreachable { position_error_mm, .. } = e else { panic!("{e:?}") };
+        assert!(position_error_mm > 3000.0);
+    }
+
+    #[test]
+    fn held_joints_stay_in_limits() {
+        let robot = Robot::builtin("kraft").unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for _ in 0..100 {
+            let target = Pose::from_xyz_rpy(
+                rng.random_range(-900.0..900.0),
+                rng.random_range(-900.0..900.0),
+                rng.random_range(-500.0..1200.0),
+                0.0,
+                0.0,
+                0.0,
+            );
+            let sol = robot.ik_numeric(&target, &robot.home, &IkOptions::default()).unwrap();
+            assert!(robot.check_limits(&sol.q).is_ok());
+        }
+    }
+
+    #[test]
+    fn nan_target_is_an_error() {
+        let robot = Robot::builtin("kraft").unwrap();
+        let target = Pose::from_xyz_rpy(f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0);
+        assert!(robot.ik_numeric(&target, &robot.home, &IkOptions::default()).is_err());
+    }
+}

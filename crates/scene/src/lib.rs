@@ -1,0 +1,1 @@
+//! Cells, objects and collisions.
