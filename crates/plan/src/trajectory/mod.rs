@@ -1,0 +1,1 @@
+//! Joint trajectories and their files.
