@@ -24,6 +24,11 @@
 //! divisions = 60                  # each segment may override divisions and tolerances
 //! ```
 //!
+//! A `[joint_limits]` table may narrow or widen joints' limits for this task, by joint name:
+//! `R2 = [-45.0, 190.0]` (deg). The examples of the thesis's tasks use it where the thesis's
+//! own results need a joint beyond its Table 4.1 range; `trajeto check --tests limits` then
+//! flags those points against the robot's own limits.
+//!
 //! Other paths: `{ arc = { via = [x, y, z] } }` and
 //! `{ circle = { centre = [x, y, z], plane = "yz", direction = "+" } }`.
 
@@ -104,9 +109,31 @@ pub struct Task {
     pub cell: Option<PathBuf>,
     pub parameters: Parameters,
     pub segments: Vec<Segment>,
+    /// Joint limits overridden for this task: (joint name, [min, max] deg).
+    pub joint_limits_deg: Vec<(String, [f64; 2])>,
 }
 
 impl Task {
+    /// The task's robot with the task's joint limits applied.
+    pub fn load_robot(&self) -> Result<trajeto_kin::Robot, PlanError> {
+        let mut robot = trajeto_kin::Robot::load(&self.robot)?;
+        self.apply_joint_limits(&mut robot)?;
+        Ok(robot)
+    }
+
+    /// Applies the task's `[joint_limits]` to `robot`.
+    pub fn apply_joint_limits(&self, robot: &mut trajeto_kin::Robot) -> Result<(), PlanError> {
+        for (name, [min, max]) in &self.joint_limits_deg {
+            let joint = robot.joints.iter_mut().find(|j| &j.name == name).ok_or_else(|| PlanError::InvalidTask {
+                file: String::new(),
+                message: format!("[joint_limits]: robot `{}` has no joint `{name}`", robot.name),
+            })?;
+            joint.min_rad = min.to_radians();
+            joint.max_rad = max.to_radians();
+        }
+        Ok(())
+    }
+
     /// Reads a task file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Task, PlanError> {
         let path = path.as_ref();
@@ -151,6 +178,8 @@ mod raw {
         #[serde(default)]
         parameters: ParameterTable,
         segment: Vec<SegmentTable>,
+        #[serde(default)]
+        joint_limits: std::collections::BTreeMap<String, [f64; 2]>,
     }
 
     #[derive(Debug, Default, Deserialize)]
@@ -340,7 +369,22 @@ mod raw {
                 };
                 segments.push(Segment { target: Pose::from_array(s.to), target_xyz_rpy: s.to, path, parameters: seg_parameters });
             }
-            Ok(Task { robot: self.robot, start_deg: self.start_deg, cell: self.cell, parameters, segments })
+            for (name, [min, max]) in &self.joint_limits {
+                if !(min.is_finite() && max.is_finite() && min <= max) {
+                    return Err(PlanError::InvalidTask {
+                        file: file.into(),
+                        message: format!("[joint_limits] {name}: need finite [min, max] with min <= max"),
+                    });
+                }
+            }
+            Ok(Task {
+                robot: self.robot,
+                start_deg: self.start_deg,
+                cell: self.cell,
+                parameters,
+                segments,
+                joint_limits_deg: self.joint_limits.into_iter().collect(),
+            })
         }
     }
 }

@@ -28,7 +28,7 @@ fn table_5_3_final_joints() {
     let mut worst = 0.0f64;
     for (file, expected) in ROWS {
         let task = Task::from_file(example(file)).unwrap();
-        let robot = Robot::load(&task.robot).unwrap();
+        let robot = task.load_robot().unwrap();
         let result = plan(&robot, &task, &PlanOptions::default(), &mut |_, _| {}).unwrap();
         assert!(result.complete(), "{file}: {:?}", result.failure);
         for (seg, want) in result.segments.iter().zip(expected.iter()) {

@@ -66,9 +66,10 @@ impl PositionPath {
 
     /// Distance from `p_mm` to the path, mm.
     ///
-    /// A line's is exact. An arc's is found near the parameter window `[t_lo, t_hi]` where the
-    /// point is expected (the targets it was moving between), widened by half a window on
-    /// each side: a coarse scan followed by golden-section refinement.
+    /// A line's is exact. An arc's comes from a scan of the whole arc followed by
+    /// golden-section refinement around the best sample; `t_lo..t_hi`, the parameter window
+    /// where the point is expected, is scanned more finely, since that is where the nearest
+    /// point nearly always lies.
     pub fn distance_mm(&self, p_mm: &Vector3<f64>, t_lo: f64, t_hi: f64) -> f64 {
         match self {
             PositionPath::Line { start_mm, end_mm } => {
@@ -78,14 +79,17 @@ impl PositionPath {
                 (p_mm - (start_mm + d * t)).norm()
             }
             PositionPath::Arc(_) => {
-                let half = 0.5 * (t_hi - t_lo).max(1e-3);
-                let (lo, hi) = ((t_lo - half).max(0.0), (t_hi + half).min(1.0));
                 let dist = |t: f64| (self.position_at(t) - p_mm).norm();
-                const SCAN: usize = 16;
-                let step = (hi - lo) / SCAN as f64;
-                let best = (0..=SCAN).map(|i| lo + step * i as f64).min_by(|a, b| dist(*a).total_cmp(&dist(*b)));
-                let t0 = best.unwrap_or(lo);
-                golden_min(dist, (t0 - step).max(lo), (t0 + step).min(hi))
+                const WHOLE: usize = 64;
+                const LOCAL: usize = 16;
+                let whole = (0..=WHOLE).map(|i| (i as f64 / WHOLE as f64, 1.0 / WHOLE as f64));
+                let width = (t_hi - t_lo).max(1e-6);
+                let local = (0..=LOCAL).map(|i| ((t_lo + width * i as f64 / LOCAL as f64).clamp(0.0, 1.0), width / LOCAL as f64));
+                let (t0, step) = whole
+                    .chain(local)
+                    .min_by(|a, b| dist(a.0).total_cmp(&dist(b.0)))
+                    .unwrap_or((0.0, 1.0 / WHOLE as f64));
+                golden_min(dist, (t0 - step).max(0.0), (t0 + step).min(1.0))
             }
         }
     }

@@ -1,0 +1,112 @@
+//! Planned trajectories stay on their commanded paths and reach their targets: Chapter 8's
+//! tasks, and Chapter 5's with the default (step-limited) generator, starting at the
+//! Manutec's wrist singularity q = 0. The deviation is recomputed here independently of the
+//! generator: exactly for lines, against a dense sampling for arcs.
+
+use std::path::PathBuf;
+
+use nalgebra::Vector3;
+use trajeto_kin::{pose_error, JointVector, Pose, Robot};
+use trajeto_plan::path::{PathKind, PositionPath};
+use trajeto_plan::{plan, Parameters, Plan, PlanOptions, Task};
+
+fn load(dir: &str, name: &str) -> Task {
+    Task::from_file(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(dir).join(name)).unwrap()
+}
+
+/// Largest distance of any stored point of each segment from its path, by brute force.
+fn deviations(robot: &Robot, task: &Task, result: &Plan) -> Vec<(bool, f64)> {
+    let mut from: Pose = robot.tcp_pose(&robot.joints_from_deg(&task.start_deg).unwrap());
+    let mut out = Vec::new();
+    for (segment, outcome) in task.segments.iter().zip(&result.segments) {
+        let (a, b) = (from.position_mm, segment.target.position_mm);
+        let points: &[JointVector] = &result.points[outcome.first_point - 1..outcome.last_point];
+        let curved = !matches!(segment.path, PathKind::Linear);
+        let samples: Vec<Vector3<f64>> = if curved {
+            let path = PositionPath::new(&segment.path, a, b).unwrap();
+            // Even in t and even in angle (semicircles are spaced along their diameter), so no
+            // stretch of the arc is sampled coarser than ~0.1 mm.
+            let n = 20_000;
+            let even = (0..=n).map(|i| i as f64 / n as f64);
+            let by_angle = (0..=n).map(|i| (1.0 - (std::f64::consts::PI * i as f64 / n as f64).cos()) / 2.0);
+            even.chain(by_angle).map(|t| path.position_at(t)).collect()
+        } else {
+            Vec::new()
+        };
+        let worst = points
+            .iter()
+            .map(|q| {
+                let p = robot.tcp_pose(q).position_mm;
+                if curved {
+                    samples.iter().map(|s| (s - p).norm()).fold(f64::INFINITY, f64::min)
+                } else {
+                    let d = b - a;
+                    let t = if d.norm_squared() > 0.0 { ((p - a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
+                    (p - (a + d * t)).norm()
+                }
+            })
+            .fold(0.0, f64::max);
+        out.push((curved, worst));
+        from = segment.target;
+    }
+    out
+}
+
+fn check(dir: &str, name: &str, parameters: Option<Parameters>) {
+    let mut task = load(dir, name);
+    if let Some(p) = parameters {
+        task.parameters = p;
+        for s in &mut task.segments {
+            s.parameters = p;
+        }
+    }
+    let robot = task.load_robot().unwrap();
+    let result = plan(&robot, &task, &PlanOptions::default(), &mut |_, _| {}).unwrap();
+    assert!(result.complete(), "{name}: {:?}", result.failure);
+    for (seg, (curved, worst)) in result.segments.iter().zip(deviations(&robot, &task, &result)) {
+        let limit = if curved { 5.0 } else { 1.0 };
+        assert!(worst <= limit, "{name} segment {}: a point is {worst:.3} mm off the path", seg.index);
+        // The generator's own figure must not understate it (the sampling may overstate by µm).
+        assert!(seg.max_path_deviation_mm >= worst - 0.05, "{name} segment {}: reported {} < {worst}", seg.index, seg.max_path_deviation_mm);
+        let (e_pos, e_rot) = pose_error(&seg.reached, &seg.target);
+        let p = task.segments[seg.index - 1].parameters;
+        assert!(e_pos <= p.position_tolerance_mm && e_rot.to_degrees() <= p.orientation_tolerance_deg, "{name} segment {}", seg.index);
+        assert!(robot.check_limits(&seg.final_q).is_ok());
+    }
+    for q in &result.points {
+        assert!(robot.check_limits(q).is_ok(), "{name}: a point outside the joint limits");
+    }
+}
+
+#[test]
+fn chapter_8_tasks_plan_completely_and_stay_on_their_paths() {
+    for name in ["rectangle.toml", "circle.toml", "pin_insertion.toml", "valve_turn.toml"] {
+        check("chapter8", name, None);
+    }
+}
+
+#[test]
+fn chapter_5_tasks_stay_on_their_paths_with_the_default_generator() {
+    for name in ["sim01.toml", "sim02.toml", "sim05.toml", "sim08.toml", "sim09.toml", "sim10.toml"] {
+        check("chapter5", name, Some(Parameters::default()));
+    }
+}
+
+#[test]
+fn unreachable_target_stops_the_task_and_keeps_the_trajectory_so_far() {
+    let mut task = load("chapter5", "sim01.toml");
+    task.parameters = Parameters::default();
+    let mut far = task.segments[0].clone();
+    far.target = Pose::from_xyz_rpy(2500.0, 0.0, 1000.0, 0.0, 0.0, 0.0);
+    far.target_xyz_rpy = [2500.0, 0.0, 1000.0, 0.0, 0.0, 0.0];
+    far.parameters = Parameters::default();
+    task.segments[0].parameters = Parameters::default();
+    task.segments.push(far);
+    let robot = Robot::builtin("manutec-r3").unwrap();
+    let result = plan(&robot, &task, &PlanOptions::default(), &mut |_, _| {}).unwrap();
+    let failure = result.failure.as_ref().expect("the second segment cannot be completed");
+    assert_eq!(failure.segment, 2);
+    assert!(failure.position_error_mm > 1.0);
+    assert!(result.segments[0].converged && !result.segments[1].converged);
+    assert_eq!(result.points.len(), result.segments[1].last_point);
+}
