@@ -29,6 +29,22 @@ enum Command {
     Fk(cmd::fk::FkArgs),
     /// Inverse kinematics: joint angles (deg) for a TCP pose.
     Ik(cmd::ik::IkArgs),
+    /// Plan a Cartesian task into a joint trajectory (.ref), with its report.
+    Plan(cmd::plan::PlanArgs),
+    /// Interpolate and filter joint via points (§5.2).
+    Interp(cmd::trajectory::InterpArgs),
+    /// Concatenate trajectories.
+    Join(cmd::trajectory::JoinArgs),
+    /// Keep fewer points (the thesis's `…sm.ref`), or a range of points.
+    Reduce(cmd::trajectory::ReduceArgs),
+    /// Write the TCP's spatial trace (.esp) of a joint trajectory.
+    Spatial(cmd::trajectory::SpatialArgs),
+    /// Name, header links, points, joint ranges and duration of a trajectory.
+    Info(cmd::trajectory::InfoArgs),
+    /// Delete a point, or insert one after a point.
+    Edit(cmd::trajectory::EditArgs),
+    /// Plot the joints, or the TCP trace projected on a plane (colliding points in red).
+    Plot(cmd::plot::PlotArgs),
 }
 
 /// What a command asks the process to exit with, beyond success.
@@ -45,6 +61,14 @@ fn main() -> ExitCode {
         Command::Robot(c) => cmd::robot::run(c),
         Command::Fk(a) => cmd::fk::run(a),
         Command::Ik(a) => cmd::ik::run(a),
+        Command::Plan(a) => cmd::plan::run(a),
+        Command::Interp(a) => cmd::trajectory::interp(a),
+        Command::Join(a) => cmd::trajectory::join(a),
+        Command::Reduce(a) => cmd::trajectory::reduce(a),
+        Command::Spatial(a) => cmd::trajectory::spatial(a),
+        Command::Info(a) => cmd::trajectory::info(a),
+        Command::Edit(a) => cmd::trajectory::edit(a),
+        Command::Plot(a) => cmd::plot::run(a),
     };
     match result {
         Ok(Outcome::Success) => ExitCode::SUCCESS,

@@ -2,4 +2,7 @@
 
 pub mod fk;
 pub mod ik;
+pub mod plan;
+pub mod plot;
 pub mod robot;
+pub mod trajectory;
