@@ -95,6 +95,8 @@ pub struct Failure {
     pub target: Pose,
     pub position_error_mm: f64,
     pub orientation_error_deg: f64,
+    /// Distance from where the arm stopped to the segment's target, mm.
+    pub remaining_mm: f64,
 }
 
 /// A planned task: the joint trajectory and what happened per segment.
@@ -145,7 +147,8 @@ pub fn plan(robot: &Robot, task: &Task, options: &PlanOptions, progress: &mut dy
             let interval = Interval { t_lo: (k - 1) as f64 / m as f64, t_hi: k as f64 / m as f64 };
             let path = SegmentPath { position, orientation, segment };
             if let Err(f) = generator.solve(&path, interval, 0, &mut stats) {
-                failure = Some(Failure { segment: i + 1, ..f });
+                let remaining_mm = (segment.target.position_mm - robot.tcp_pose(&generator.q).position_mm).norm();
+                failure = Some(Failure { segment: i + 1, remaining_mm, ..f });
                 break;
             }
             done += 1;
@@ -236,6 +239,7 @@ impl Generator<'_> {
             target,
             position_error_mm,
             orientation_error_deg,
+            remaining_mm: f64::NAN,
         };
         let solution = self.robot.ik_numeric(&target, &self.q, &ik).map_err(|_| failure(f64::NAN, f64::NAN))?;
         let limit_mm = if path.position.is_curved() { self.options.curve_deviation_mm } else { self.options.line_deviation_mm }

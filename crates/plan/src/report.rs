@@ -64,6 +64,8 @@ pub struct FailureReport {
     pub target: PoseJson,
     pub position_error_mm: f64,
     pub orientation_error_deg: f64,
+    /// How far the arm stopped from the segment's target, mm.
+    pub remaining_mm: f64,
 }
 
 /// The whole report (`--report FILE`).
@@ -112,6 +114,7 @@ impl PlanReport {
                 target: PoseJson::from(&f.target),
                 position_error_mm: f.position_error_mm,
                 orientation_error_deg: f.orientation_error_deg,
+                remaining_mm: f.remaining_mm,
             }),
             segments: plan.segments.iter().map(SegmentReport::from_outcome).collect(),
         }
@@ -171,9 +174,12 @@ impl PlanReport {
         match &self.failure {
             None => out.push_str(", complete\n"),
             Some(f) => out.push_str(&format!(
-                "\nINCOMPLETE: segment {} stopped at {:.1} % of its path: the pose ({:.2}, {:.2}, {:.2} mm) could not be reached, best attempt {:.3} mm and {:.3}° away\n",
+                "\nINCOMPLETE: segment {} stopped at {:.1} % of its path, {:.1} mm short of its target: the pose \
+                 ({:.2}, {:.2}, {:.2} mm) is out of reach within the joint limits (best attempt {:.3} mm and {:.3}° \
+                 away)\n",
                 f.segment,
                 f.path_fraction * 100.0,
+                f.remaining_mm,
                 f.target.xyz_mm[0],
                 f.target.xyz_mm[1],
                 f.target.xyz_mm[2],

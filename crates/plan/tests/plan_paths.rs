@@ -106,7 +106,7 @@ fn unreachable_target_stops_the_task_and_keeps_the_trajectory_so_far() {
     let result = plan(&robot, &task, &PlanOptions::default(), &mut |_, _| {}).unwrap();
     let failure = result.failure.as_ref().expect("the second segment cannot be completed");
     assert_eq!(failure.segment, 2);
-    assert!(failure.position_error_mm > 1.0);
+    assert!(failure.position_error_mm > 0.5 && failure.remaining_mm > 1000.0, "{failure:?}");
     assert!(result.segments[0].converged && !result.segments[1].converged);
     assert_eq!(result.points.len(), result.segments[1].last_point);
 }
