@@ -4,19 +4,20 @@
 
 use nalgebra::{Matrix3, Matrix6, Vector3};
 
-use crate::{dh::dh_transform, JointVector, Pose, Robot, DOF};
+use crate::dh::{ChainFrame, dh_transform};
+use crate::{DOF, JointVector, Pose, Robot};
 
 impl Robot {
     /// The Jacobian in the world frame (the base frame of the cell): column i is
     /// `[z_{i-1} × (p_tcp − o_{i-1}); z_{i-1}]`. Allocation-free.
     pub fn jacobian(&self, q: &JointVector) -> Matrix6<f64> {
-        let mut frame = self.base;
+        let mut frame = ChainFrame::new(&self.base);
         let mut axes = [(Vector3::zeros(), Vector3::zeros()); DOF];
         for (k, (joint, &qi)) in self.joints.iter().zip(q).enumerate() {
-            axes[k] = (frame.rotation.column(2).into_owned(), frame.position_mm);
-            frame = frame.compose(&dh_transform(&joint.dh, qi));
+            axes[k] = (frame.z, frame.p);
+            frame.advance(&joint.dh, qi);
         }
-        let tcp = frame.compose(&self.tool).position_mm;
+        let tcp = frame.transform_point(&self.tool.position_mm);
         let mut j = Matrix6::zeros();
         for (k, (z, o)) in axes.iter().enumerate() {
             j.fixed_view_mut::<3, 1>(0, k).copy_from(&z.cross(&(tcp - o)));

@@ -13,7 +13,7 @@ pub use dh::dh_transform;
 pub use error::KinError;
 pub use ik::{AnalyticSolution, Configuration, Elbow, IkOptions, IkSolution, Inverse, LimitPolicy, Shoulder, Wrist};
 pub use jacobian::{pose_error, rotation_angle, rotation_error, twist_to_frame};
-pub use pose::{rpy_from_matrix, rpy_matrix, Pose};
+pub use pose::{Pose, rpy_from_matrix, rpy_matrix};
 pub use robot::{BodyPart, BodyShape, DhRow, Joint, PointOfInterest, Robot};
 
 /// Number of joints of the arms trajeto handles.

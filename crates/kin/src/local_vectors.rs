@@ -9,7 +9,7 @@
 
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 
-use crate::{JointVector, Pose, Robot, DOF};
+use crate::{DOF, JointVector, Pose, Robot};
 
 impl Robot {
     /// `MT(1)…MT(7)` of eq. 4.9.
@@ -58,7 +58,8 @@ mod tests {
             let mut robot = Robot::builtin(name).unwrap();
             robot.base = Pose::from_xyz_rpy(12.0, -30.0, 5.0, 1.5, -2.0, 3.0);
             for _ in 0..2000 {
-                let q: JointVector = std::array::from_fn(|i| rng.random_range(robot.joints[i].min_rad..=robot.joints[i].max_rad));
+                let q: JointVector =
+                    std::array::from_fn(|i| rng.random_range(robot.joints[i].min_rad..=robot.joints[i].max_rad));
                 let dh = robot.flange_pose(&q);
                 let lv = robot.local_vector_flange_pose(&q);
                 assert!((dh.position_mm - lv.position_mm).norm() < 1e-9, "{name} {q:?}");

@@ -1,6 +1,6 @@
 //! Pseudoinverses of the Jacobian (§4.6.1, Annex III).
 
-use nalgebra::{allocator::Allocator, Const, DefaultAllocator, DimMin, SMatrix, SVector};
+use nalgebra::{Const, DefaultAllocator, DimMin, SMatrix, SVector, allocator::Allocator};
 
 /// Relative threshold under which Greville's `c_k` (and `a_1`) count as zero.
 pub const GREVILLE_TOLERANCE: f64 = 1e-10;
@@ -79,7 +79,13 @@ where
     let cutoff = 1e-12 * sigma.max();
     let mut out = SMatrix::<f64, C, R>::zeros();
     for (i, &s) in sigma.iter().enumerate() {
-        let w = if lambda > 0.0 { s / (s * s + lambda * lambda) } else if s > cutoff { 1.0 / s } else { 0.0 };
+        let w = if lambda > 0.0 {
+            s / (s * s + lambda * lambda)
+        } else if s > cutoff {
+            1.0 / s
+        } else {
+            0.0
+        };
         if w != 0.0 {
             out += v_t.row(i).transpose() * u.column(i).transpose() * w;
         }
@@ -163,8 +169,18 @@ mod tests {
     /// ‖U·Σ·Vᵀ − A‖ = 0.23, and the pseudoinverse built from it is wrong.
     #[test]
     fn svd_threshold_regression_nalgebra_1172() {
-        let l = [[-3.335435461334305, -6.359099755887537], [-8.097656634940899, -7.3374804660303035], [0.0, 1.1903279010349213], [0.0, 4.648803413351156], [-2.7451926667846753, 0.0], [3.0033954793318367, -6.780136632746971]];
-        let r = [[3.9100580824539453, 3.030322346570457, -9.579755111892757, -8.3233007594745, -3.3576815682112, 0.0], [0.8237308714069035, -3.825810863840294, 5.050625284965568, 2.6007436371640957, 0.0, -6.346379656147507]];
+        let l = [
+            [-3.335435461334305, -6.359099755887537],
+            [-8.097656634940899, -7.3374804660303035],
+            [0.0, 1.1903279010349213],
+            [0.0, 4.648803413351156],
+            [-2.7451926667846753, 0.0],
+            [3.0033954793318367, -6.780136632746971],
+        ];
+        let r = [
+            [3.9100580824539453, 3.030322346570457, -9.579755111892757, -8.3233007594745, -3.3576815682112, 0.0],
+            [0.8237308714069035, -3.825810863840294, 5.050625284965568, 2.6007436371640957, 0.0, -6.346379656147507],
+        ];
         let a = Matrix6::from_fn(|i, j| l[i][0] * r[0][j] + l[i][1] * r[1][j]);
         let p = damped_least_squares(&a, 0.0);
         assert_moore_penrose(&a, &p);

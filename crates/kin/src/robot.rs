@@ -6,7 +6,7 @@ use std::path::Path;
 use nalgebra::{Matrix3, Vector3};
 use serde::Deserialize;
 
-use crate::{JointVector, KinError, Pose, DOF};
+use crate::{DOF, JointVector, KinError, Pose};
 
 /// One row of the standard Denavit-Hartenberg table (Annex I.1):
 /// `A_i = rotz(θ_i + offset) · transz(d) · transx(a) · rotx(α)`.
@@ -143,9 +143,11 @@ impl Robot {
 
     /// A robot embedded in the binary: `manutec-r3` or `kraft`.
     pub fn builtin(name: &str) -> Result<Robot, KinError> {
-        let (_, text) = BUILTIN.iter().find(|(n, _)| n.eq_ignore_ascii_case(name)).ok_or_else(|| {
-            KinError::UnknownRobot { name: name.to_string(), known: Self::builtin_names().collect::<Vec<_>>().join(", ") }
-        })?;
+        let (_, text) =
+            BUILTIN.iter().find(|(n, _)| n.eq_ignore_ascii_case(name)).ok_or_else(|| KinError::UnknownRobot {
+                name: name.to_string(),
+                known: Self::builtin_names().collect::<Vec<_>>().join(", "),
+            })?;
         Self::from_toml_str(text, &format!("<builtin {name}>"))
     }
 
@@ -308,11 +310,10 @@ mod description {
     impl RobotFile {
         pub(super) fn into_robot(self, file: &str) -> Result<Robot, KinError> {
             let invalid = |message: String| KinError::InvalidRobot { file: file.to_string(), message };
-            let mut numbers = self.home_deg.iter().chain(&self.base).chain(&self.tool).copied().chain(
-                self.joint.iter().flat_map(|j| {
-                    [j.d_mm, j.a_mm, j.alpha_deg, j.theta_offset_deg, j.min_deg, j.max_deg, j.max_speed_deg_s]
-                }),
-            );
+            let mut numbers =
+                self.home_deg.iter().chain(&self.base).chain(&self.tool).copied().chain(self.joint.iter().flat_map(
+                    |j| [j.d_mm, j.a_mm, j.alpha_deg, j.theta_offset_deg, j.min_deg, j.max_deg, j.max_speed_deg_s],
+                ));
             if numbers.any(|v| !v.is_finite()) {
                 return Err(invalid("every number must be finite".into()));
             }
@@ -323,10 +324,20 @@ mod description {
             let mut joints = Vec::with_capacity(DOF);
             for (i, j) in self.joint.into_iter().enumerate() {
                 if j.min_deg > j.max_deg {
-                    return Err(invalid(format!("joint {} `{}`: min_deg {} > max_deg {}", i + 1, j.name, j.min_deg, j.max_deg)));
+                    return Err(invalid(format!(
+                        "joint {} `{}`: min_deg {} > max_deg {}",
+                        i + 1,
+                        j.name,
+                        j.min_deg,
+                        j.max_deg
+                    )));
                 }
                 if j.max_speed_deg_s <= 0.0 || j.max_accel_deg_s2 <= 0.0 || !j.max_accel_deg_s2.is_finite() {
-                    return Err(invalid(format!("joint {} `{}`: max speed and acceleration must be positive", i + 1, j.name)));
+                    return Err(invalid(format!(
+                        "joint {} `{}`: max speed and acceleration must be positive",
+                        i + 1,
+                        j.name
+                    )));
                 }
                 let axis = Vector3::from(j.axis);
                 if axis.iter().any(|v| !v.is_finite()) || axis.norm() < 1e-9 {
@@ -354,7 +365,12 @@ mod description {
                 if !(1..=DOF + 1).contains(&p.frame) {
                     return Err(invalid(format!("point `{}`: frame {} is not in 1..={}", p.name, p.frame, DOF + 1)));
                 }
-                points.push(PointOfInterest { name: p.name, parent, frame: p.frame, vector_mm: Vector3::from(p.vector_mm) });
+                points.push(PointOfInterest {
+                    name: p.name,
+                    parent,
+                    frame: p.frame,
+                    vector_mm: Vector3::from(p.vector_mm),
+                });
             }
             if points.is_empty() {
                 return Err(invalid("at least one [[point]] (the base origin) is required".into()));
@@ -363,6 +379,19 @@ mod description {
             for b in self.body {
                 if b.frame > DOF {
                     return Err(invalid(format!("body part of `{}`: frame {} is not in 0..={DOF}", b.link, b.frame)));
+                }
+                let dims = match b.shape {
+                    BodyShape::Sphere { radius_mm } => vec![radius_mm, b.surface_mm],
+                    BodyShape::Cylinder { radius_mm, height_mm } => vec![radius_mm, height_mm, b.surface_mm],
+                    BodyShape::Box { x_mm, y_mm, z_mm } => vec![x_mm, y_mm, z_mm, b.surface_mm],
+                };
+                let mut placed = b.pose.iter().chain(b.probe_points_mm.iter().flatten());
+                if dims.iter().any(|v| !v.is_finite() || *v < 0.0) || placed.any(|v| !v.is_finite()) {
+                    return Err(invalid(format!(
+                        "body part of `{}`: dimensions and surface_mm must be finite and non-negative, pose and \
+                         probe points finite",
+                        b.link
+                    )));
                 }
                 body.push(BodyPart {
                     link: b.link,

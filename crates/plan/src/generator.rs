@@ -16,7 +16,7 @@
 
 use std::time::{Duration, Instant};
 
-use trajeto_kin::{IkOptions, Inverse, JointVector, Pose, Robot, DOF};
+use trajeto_kin::{DOF, IkOptions, Inverse, JointVector, LimitPolicy, Pose, Robot};
 
 use crate::orientation::OrientationPath;
 use crate::path::PositionPath;
@@ -120,7 +120,12 @@ impl Plan {
 ///
 /// Errors are for tasks that cannot be started (start joints outside the limits, a
 /// degenerate path); an unreachable pose ends planning early with [`Plan::failure`] set.
-pub fn plan(robot: &Robot, task: &Task, options: &PlanOptions, progress: &mut dyn FnMut(usize, usize)) -> Result<Plan, PlanError> {
+pub fn plan(
+    robot: &Robot,
+    task: &Task,
+    options: &PlanOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Plan, PlanError> {
     let start = robot.joints_from_deg(&task.start_deg)?;
     robot.check_limits(&start)?;
     let mut from = robot.tcp_pose(&start);
@@ -148,7 +153,7 @@ pub fn plan(robot: &Robot, task: &Task, options: &PlanOptions, progress: &mut dy
             let path = SegmentPath { position, orientation, segment };
             if let Err(f) = generator.solve(&path, interval, 0, &mut stats) {
                 let remaining_mm = (segment.target.position_mm - robot.tcp_pose(&generator.q).position_mm).norm();
-                failure = Some(Failure { segment: i + 1, remaining_mm, ..f });
+                failure = Some(Failure { segment: i + 1, remaining_mm, ..*f });
                 break;
             }
             done += 1;
@@ -221,7 +226,13 @@ struct Generator<'a> {
 impl Generator<'_> {
     /// Moves the arm from the current joints to the path's pose at `interval.t_hi`, storing the
     /// iterations, or splits the interval when that strays from the path or fails.
-    fn solve(&mut self, path: &SegmentPath, interval: Interval, depth: u32, stats: &mut SegmentStats) -> Result<(), Failure> {
+    fn solve(
+        &mut self,
+        path: &SegmentPath,
+        interval: Interval,
+        depth: u32,
+        stats: &mut SegmentStats,
+    ) -> Result<(), Box<Failure>> {
         let params = &path.segment.parameters;
         let target = path.pose_at(interval.t_hi);
         let ik = IkOptions {
@@ -229,21 +240,26 @@ impl Generator<'_> {
             orientation_tolerance_deg: params.orientation_tolerance_deg,
             max_iterations: params.max_iterations,
             inverse: self.options.inverse,
+            // Every iteration is a trajectory point: hold joints at their limits (§5.1), never
+            // jump them by a whole turn.
+            limits: LimitPolicy::Hold,
             max_step_deg: params.max_step_deg.is_finite().then_some(params.max_step_deg),
             record_iterations: true,
-            ..IkOptions::default()
         };
-        let failure = |position_error_mm, orientation_error_deg| Failure {
-            segment: 0,
-            path_fraction: interval.t_hi,
-            target,
-            position_error_mm,
-            orientation_error_deg,
-            remaining_mm: f64::NAN,
+        let failure = |position_error_mm, orientation_error_deg| {
+            Box::new(Failure {
+                segment: 0,
+                path_fraction: interval.t_hi,
+                target,
+                position_error_mm,
+                orientation_error_deg,
+                remaining_mm: f64::NAN,
+            })
         };
         let solution = self.robot.ik_numeric(&target, &self.q, &ik).map_err(|_| failure(f64::NAN, f64::NAN))?;
-        let limit_mm = if path.position.is_curved() { self.options.curve_deviation_mm } else { self.options.line_deviation_mm }
-            .max(params.position_tolerance_mm);
+        let limit_mm =
+            if path.position.is_curved() { self.options.curve_deviation_mm } else { self.options.line_deviation_mm }
+                .max(params.position_tolerance_mm);
         let deviation = solution
             .iterations_q
             .iter()

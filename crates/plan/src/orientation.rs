@@ -50,7 +50,7 @@ impl OrientationPath {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use trajeto_kin::{rotation_angle, Pose};
+    use trajeto_kin::{Pose, rotation_angle};
 
     #[test]
     fn slerp_turns_at_a_constant_rate() {

@@ -163,10 +163,19 @@ impl PlanReport {
                 pose(&s.reached),
             ));
             if s.unreached_targets > 0 {
-                out.push_str(&format!("      {} intermediate poses were out of reach and passed at the best attempt\n", s.unreached_targets));
+                out.push_str(&format!(
+                    "      {} intermediate poses were out of reach and passed at the best attempt\n",
+                    s.unreached_targets
+                ));
             }
             for c in &s.collisions {
-                out.push_str(&format!("      collision {} at points {}–{}: {}\n", c.test, c.first, c.last, c.parts.join(" / ")));
+                out.push_str(&format!(
+                    "      collision {} at points {}–{}: {}\n",
+                    c.test,
+                    c.first,
+                    c.last,
+                    c.parts.join(" / ")
+                ));
             }
         }
         let total_ms: f64 = self.segments.iter().map(|s| s.time_ms).sum();

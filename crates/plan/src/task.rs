@@ -336,7 +336,10 @@ mod raw {
             check_parameters(&parameters, file, "[parameters]")?;
             finite(&self.start_deg, file, "start_deg")?;
             if self.segment.is_empty() {
-                return Err(PlanError::InvalidTask { file: file.into(), message: "the task has no [[segment]]".into() });
+                return Err(PlanError::InvalidTask {
+                    file: file.into(),
+                    message: "the task has no [[segment]]".into(),
+                });
             }
             let mut segments = Vec::with_capacity(self.segment.len());
             for (i, s) in self.segment.into_iter().enumerate() {
@@ -364,10 +367,19 @@ mod raw {
                     }
                     PathEntry::Table(PathTable::Circle { centre, plane, direction }) => {
                         finite(&centre, file, &format!("{place} circle `centre`"))?;
-                        PathKind::Circle { centre_mm: Vector3::from(centre), plane: plane.into(), direction: direction.into() }
+                        PathKind::Circle {
+                            centre_mm: Vector3::from(centre),
+                            plane: plane.into(),
+                            direction: direction.into(),
+                        }
                     }
                 };
-                segments.push(Segment { target: Pose::from_array(s.to), target_xyz_rpy: s.to, path, parameters: seg_parameters });
+                segments.push(Segment {
+                    target: Pose::from_array(s.to),
+                    target_xyz_rpy: s.to,
+                    path,
+                    parameters: seg_parameters,
+                });
             }
             for (name, [min, max]) in &self.joint_limits {
                 if !(min.is_finite() && max.is_finite() && min <= max) {
@@ -418,7 +430,10 @@ divisions = 60
         assert_eq!(task.segments[0].parameters.divisions, 20);
         assert_eq!(task.segments[1].parameters.divisions, 60);
         assert_eq!(task.segments[1].parameters.orientation, OrientationInterpolation::NsaLinear);
-        assert!(matches!(task.segments[1].path, PathKind::Semicircle { plane: Plane::Xy, direction: Direction::Positive }));
+        assert!(matches!(
+            task.segments[1].path,
+            PathKind::Semicircle { plane: Plane::Xy, direction: Direction::Positive }
+        ));
     }
 
     #[test]

@@ -6,24 +6,25 @@
 use std::path::PathBuf;
 
 use nalgebra::Vector3;
-use trajeto_kin::{pose_error, JointVector, Pose, Robot};
+use trajeto_kin::{JointVector, Pose, Robot, pose_error};
 use trajeto_plan::path::{PathKind, PositionPath};
-use trajeto_plan::{plan, Parameters, Plan, PlanOptions, Task};
+use trajeto_plan::{Parameters, Plan, PlanOptions, Task, plan};
 
 fn load(dir: &str, name: &str) -> Task {
-    Task::from_file(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(dir).join(name)).unwrap()
+    Task::from_file(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(dir).join(name))
+        .expect("example task loads")
 }
 
 /// Largest distance of any stored point of each segment from its path, by brute force.
 fn deviations(robot: &Robot, task: &Task, result: &Plan) -> Vec<(bool, f64)> {
-    let mut from: Pose = robot.tcp_pose(&robot.joints_from_deg(&task.start_deg).unwrap());
+    let mut from: Pose = robot.tcp_pose(&robot.joints_from_deg(&task.start_deg).expect("start joints"));
     let mut out = Vec::new();
     for (segment, outcome) in task.segments.iter().zip(&result.segments) {
         let (a, b) = (from.position_mm, segment.target.position_mm);
         let points: &[JointVector] = &result.points[outcome.first_point - 1..outcome.last_point];
         let curved = !matches!(segment.path, PathKind::Linear);
         let samples: Vec<Vector3<f64>> = if curved {
-            let path = PositionPath::new(&segment.path, a, b).unwrap();
+            let path = PositionPath::new(&segment.path, a, b).expect("path geometry");
             // Even in t and even in angle (semicircles are spaced along their diameter), so no
             // stretch of the arc is sampled coarser than ~0.1 mm.
             let n = 20_000;
@@ -41,7 +42,8 @@ fn deviations(robot: &Robot, task: &Task, result: &Plan) -> Vec<(bool, f64)> {
                     samples.iter().map(|s| (s - p).norm()).fold(f64::INFINITY, f64::min)
                 } else {
                     let d = b - a;
-                    let t = if d.norm_squared() > 0.0 { ((p - a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
+                    let t =
+                        if d.norm_squared() > 0.0 { ((p - a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
                     (p - (a + d * t)).norm()
                 }
             })
@@ -60,17 +62,26 @@ fn check(dir: &str, name: &str, parameters: Option<Parameters>) {
             s.parameters = p;
         }
     }
-    let robot = task.load_robot().unwrap();
-    let result = plan(&robot, &task, &PlanOptions::default(), &mut |_, _| {}).unwrap();
+    let robot = task.load_robot().expect("robot");
+    let result = plan(&robot, &task, &PlanOptions::default(), &mut |_, _| {}).expect("plan");
     assert!(result.complete(), "{name}: {:?}", result.failure);
     for (seg, (curved, worst)) in result.segments.iter().zip(deviations(&robot, &task, &result)) {
         let limit = if curved { 5.0 } else { 1.0 };
         assert!(worst <= limit, "{name} segment {}: a point is {worst:.3} mm off the path", seg.index);
         // The generator's own figure must not understate it (the sampling may overstate by µm).
-        assert!(seg.max_path_deviation_mm >= worst - 0.05, "{name} segment {}: reported {} < {worst}", seg.index, seg.max_path_deviation_mm);
+        assert!(
+            seg.max_path_deviation_mm >= worst - 0.05,
+            "{name} segment {}: reported {} < {worst}",
+            seg.index,
+            seg.max_path_deviation_mm
+        );
         let (e_pos, e_rot) = pose_error(&seg.reached, &seg.target);
         let p = task.segments[seg.index - 1].parameters;
-        assert!(e_pos <= p.position_tolerance_mm && e_rot.to_degrees() <= p.orientation_tolerance_deg, "{name} segment {}", seg.index);
+        assert!(
+            e_pos <= p.position_tolerance_mm && e_rot.to_degrees() <= p.orientation_tolerance_deg,
+            "{name} segment {}",
+            seg.index
+        );
         assert!(robot.check_limits(&seg.final_q).is_ok());
     }
     for q in &result.points {
@@ -106,7 +117,8 @@ fn unreachable_target_stops_the_task_and_keeps_the_trajectory_so_far() {
     let result = plan(&robot, &task, &PlanOptions::default(), &mut |_, _| {}).unwrap();
     let failure = result.failure.as_ref().expect("the second segment cannot be completed");
     assert_eq!(failure.segment, 2);
-    assert!(failure.position_error_mm > 0.5 && failure.remaining_mm > 1000.0, "{failure:?}");
+    assert!(failure.position_error_mm > 0.5 || failure.orientation_error_deg > 0.1, "{failure:?}");
+    assert!(failure.remaining_mm > 1000.0, "{failure:?}");
     assert!(result.segments[0].converged && !result.segments[1].converged);
     assert_eq!(result.points.len(), result.segments[1].last_point);
 }

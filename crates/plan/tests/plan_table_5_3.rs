@@ -3,8 +3,7 @@
 
 use std::path::PathBuf;
 
-use trajeto_kin::Robot;
-use trajeto_plan::{plan, PlanOptions, Task};
+use trajeto_plan::{PlanOptions, Task, plan};
 
 fn example(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/chapter5").join(name)
@@ -33,14 +32,32 @@ fn table_5_3_final_joints() {
         assert!(result.complete(), "{file}: {:?}", result.failure);
         for (seg, want) in result.segments.iter().zip(expected.iter()) {
             let got = seg.final_q.map(f64::to_degrees);
-            report.push_str(&format!("{file} seg {}: {:?} vs {:?}\n", seg.index, got.map(|v| (v * 100.0).round() / 100.0), want));
+            report.push_str(&format!(
+                "{file} seg {}: {:?} vs {:?}\n",
+                seg.index,
+                got.map(|v| (v * 100.0).round() / 100.0),
+                want
+            ));
             // The first segment of sim 10 is 4.3 mm / 0.5° off its own target in the thesis.
             let approximate = file == "sim10.toml" && seg.index == 1;
             for j in 0..6 {
-                let tol = if approximate { 3.0 } else if j < 3 { 0.5 } else { 1.0 };
+                let tol = if approximate {
+                    3.0
+                } else if j < 3 {
+                    0.5
+                } else {
+                    1.0
+                };
                 let d = (got[j] - want[j]).abs();
                 worst = worst.max(d);
-                assert!(d <= tol, "{file} segment {} joint {}: {} vs {} (tol {tol})\n{report}", seg.index, j + 1, got[j], want[j]);
+                assert!(
+                    d <= tol,
+                    "{file} segment {} joint {}: {} vs {} (tol {tol})\n{report}",
+                    seg.index,
+                    j + 1,
+                    got[j],
+                    want[j]
+                );
             }
         }
     }

@@ -16,7 +16,10 @@ pub fn joints_line(q_deg: &[f64]) -> String {
 
 /// A 4×4 homogeneous matrix, one row per line.
 pub fn matrix4(m: &Matrix4<f64>) -> String {
-    (0..4).map(|r| format!("  [{}]", (0..4).map(|c| format!("{:12.6}", m[(r, c)])).collect::<String>())).collect::<Vec<_>>().join("\n")
+    (0..4)
+        .map(|r| format!("  [{}]", (0..4).map(|c| format!("{:12.6}", m[(r, c)])).collect::<String>()))
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// The 6×6 Jacobian with its row labels.
@@ -24,7 +27,9 @@ pub fn jacobian(j: &Matrix6<f64>) -> String {
     const ROWS: [&str; 6] = ["vx mm/rad", "vy mm/rad", "vz mm/rad", "wx rad/rad", "wy rad/rad", "wz rad/rad"];
     ROWS.iter()
         .enumerate()
-        .map(|(r, label)| format!("  {label:<10} [{}]", (0..6).map(|c| format!("{:11.4}", j[(r, c)])).collect::<String>()))
+        .map(|(r, label)| {
+            format!("  {label:<10} [{}]", (0..6).map(|c| format!("{:11.4}", j[(r, c)])).collect::<String>())
+        })
         .collect::<Vec<_>>()
         .join("\n")
 }

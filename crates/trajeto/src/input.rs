@@ -2,7 +2,7 @@
 
 use std::io::BufRead;
 
-use miette::{miette, IntoDiagnostic, Result};
+use miette::{IntoDiagnostic, Result, miette};
 use trajeto_kin::{JointVector, Robot};
 
 /// Checks a joint vector from the user: count, finiteness, and limits (a warning, or an

@@ -53,11 +53,23 @@ fn fk_points_lists_o0_to_o9() {
 
 #[test]
 fn fk_bad_input_is_refused_clearly() {
-    assert_fails_with(&run(&["fk", "--robot", "puma", "0", "0", "0", "0", "0", "0"], ""), &["unknown robot `puma`", "manutec-r3"]);
+    assert_fails_with(
+        &run(&["fk", "--robot", "puma", "0", "0", "0", "0", "0", "0"], ""),
+        &["unknown robot `puma`", "manutec-r3"],
+    );
     assert_fails_with(&run(&["fk", "--robot", "kraft", "1", "2", "3"], ""), &["expected 6 joint values, got 3"]);
-    assert_fails_with(&run(&["fk", "--robot", "kraft", "0", "60", "-100", "40", "0", "nan"], ""), &["joint 6", "not a finite"]);
-    assert_fails_with(&run(&["fk", "--robot", "kraft", "--json"], "{\"q_deg\":[0,60,-100,40,0,0]}\n{\"q\":[1]}\n"), &["stdin line 2"]);
-    assert_fails_with(&run(&["fk", "--robot", "kraft", "--strict", "0", "0", "0", "0", "0", "0"], ""), &["joint 3", "outside its limits"]);
+    assert_fails_with(
+        &run(&["fk", "--robot", "kraft", "0", "60", "-100", "40", "0", "nan"], ""),
+        &["joint 6", "not a finite"],
+    );
+    assert_fails_with(
+        &run(&["fk", "--robot", "kraft", "--json"], "{\"q_deg\":[0,60,-100,40,0,0]}\n{\"q\":[1]}\n"),
+        &["stdin line 2"],
+    );
+    assert_fails_with(
+        &run(&["fk", "--robot", "kraft", "--strict", "0", "0", "0", "0", "0", "0"], ""),
+        &["joint 3", "outside its limits"],
+    );
     // Without --strict, a joint outside its limits is a warning and the pose is computed.
     let o = run(&["fk", "--robot", "kraft", "0", "0", "0", "0", "0", "0"], "");
     assert!(o.status.success());
@@ -67,7 +79,8 @@ fn fk_bad_input_is_refused_clearly() {
 #[test]
 fn broken_robot_file_names_line_column_and_field() {
     let dir = tempfile::tempdir().unwrap();
-    let text = std::fs::read_to_string(common::root().join("robots/kraft.toml")).unwrap().replacen("a_mm = 532.65\n", "", 1);
+    let text =
+        std::fs::read_to_string(common::root().join("robots/kraft.toml")).unwrap().replacen("a_mm = 532.65\n", "", 1);
     let file = dir.path().join("broken.toml");
     std::fs::write(&file, text).unwrap();
     let o = run(&["fk", "--robot", file.to_str().unwrap(), "0", "60", "-100", "40", "0", "0"], "");
@@ -102,7 +115,8 @@ fn ik_json_contract_and_batch_failures_keep_reading() {
 
 #[test]
 fn ik_all_gives_every_configuration() {
-    let o = run(&["ik", "--robot", "manutec-r3", "--pose", "600", "200", "900", "10", "30", "40", "--all", "--json"], "");
+    let o =
+        run(&["ik", "--robot", "manutec-r3", "--pose", "600", "200", "900", "10", "30", "40", "--all", "--json"], "");
     assert!(o.status.success(), "{}", common::stderr(&o));
     let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
     let solutions = v["solutions_deg"].as_array().unwrap();
@@ -116,5 +130,8 @@ fn ik_all_gives_every_configuration() {
         let xyz: Vec<f64> = f["xyz_mm"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
         assert!((xyz[0] - 600.0).abs() < 1e-6 && (xyz[1] - 200.0).abs() < 1e-6 && (xyz[2] - 900.0).abs() < 1e-6);
     }
-    assert_fails_with(&run(&["ik", "--robot", "kraft", "--pose", "700", "0", "600", "0", "0", "0", "--all"], ""), &["no analytic"]);
+    assert_fails_with(
+        &run(&["ik", "--robot", "kraft", "--pose", "700", "0", "600", "0", "0", "0", "--all"], ""),
+        &["no analytic"],
+    );
 }

@@ -9,7 +9,10 @@ use common::{assert_fails_with, example, run_in, stdout};
 use serde_json::Value;
 
 fn files_in(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .expect("dir")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
     names.sort();
     names
 }
@@ -21,15 +24,36 @@ fn chapter_8_tasks_plan_completely_with_report_esp_and_csv() {
         let task = example(&format!("chapter8/{name}.toml"));
         let o = run_in(
             dir.path(),
-            &["plan", task.to_str().unwrap(), "-o", &format!("{name}.ref"), "--report", &format!("{name}.json"), "--esp", &format!("{name}.esp"), "--csv", &format!("{name}.csv")],
+            &[
+                "plan",
+                task.to_str().unwrap(),
+                "-o",
+                &format!("{name}.ref"),
+                "--report",
+                &format!("{name}.json"),
+                "--esp",
+                &format!("{name}.esp"),
+                "--csv",
+                &format!("{name}.csv"),
+            ],
             "",
         );
         assert!(o.status.success(), "{name}: {}", common::stderr(&o));
-        let report: Value = serde_json::from_str(&std::fs::read_to_string(dir.path().join(format!("{name}.json"))).unwrap()).unwrap();
+        let report: Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.path().join(format!("{name}.json"))).unwrap()).unwrap();
         assert_eq!(report["complete"], true);
         let points = report["points"].as_u64().unwrap() as usize;
         for s in report["segments"].as_array().unwrap() {
-            for key in ["index", "points", "converged", "target", "reached", "final_q_deg", "max_path_deviation_mm", "limited_joints"] {
+            for key in [
+                "index",
+                "points",
+                "converged",
+                "target",
+                "reached",
+                "final_q_deg",
+                "max_path_deviation_mm",
+                "limited_joints",
+            ] {
                 assert!(s.get(key).is_some(), "{name}: segment lacks {key}");
             }
             assert_eq!(s["converged"], true);
@@ -52,7 +76,11 @@ fn valve_turn_interpolated_filtered_and_joined() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let task = example("chapter8/valve_turn.toml");
-    let o = run_in(d, &["plan", task.to_str().unwrap(), "--converged-only", "-o", "valve.ref", "--report", "valve.json"], "");
+    let o = run_in(
+        d,
+        &["plan", task.to_str().unwrap(), "--converged-only", "-o", "valve.ref", "--report", "valve.json"],
+        "",
+    );
     assert!(o.status.success(), "{}", common::stderr(&o));
     let report: Value = serde_json::from_str(&std::fs::read_to_string(d.join("valve.json")).unwrap()).unwrap();
     let turn = &report["segments"][2];
@@ -61,7 +89,24 @@ fn valve_turn_interpolated_filtered_and_joined() {
     assert!(run_in(d, &["reduce", "valve.ref", "--range", &range, "-o", "turnvia.ref"], "").status.success());
     let approach = format!("1..{}", first - 1);
     assert!(run_in(d, &["reduce", "valve.ref", "--range", &approach, "-o", "approach.ref"], "").status.success());
-    let o = run_in(d, &["interp", "turnvia.ref", "--speed", "9", "--step-deg", "0.1", "--filter", "triangular", "--window", "5", "-o", "turnfl.ref"], "");
+    let o = run_in(
+        d,
+        &[
+            "interp",
+            "turnvia.ref",
+            "--speed",
+            "9",
+            "--step-deg",
+            "0.1",
+            "--filter",
+            "triangular",
+            "--window",
+            "5",
+            "-o",
+            "turnfl.ref",
+        ],
+        "",
+    );
     assert!(o.status.success(), "{}", common::stderr(&o));
     let o = run_in(d, &["join", "approach.ref", "turnfl.ref", "-o", "valvejoin.ref"], "");
     assert!(o.status.success());
@@ -82,11 +127,23 @@ fn bad_tasks_fail_clearly_and_leave_no_file() {
     let d = dir.path();
     let head = "robot = \"manutec-r3\"\nstart_deg = [0, 0, 0, 0, 0, 0]\n\n[[segment]]\n";
     let cases: [(&str, &str, &[&str]); 5] = [
-        ("zero.toml", "to = [500.0, 0.0, 1495.0, 0, 0, 0]\npath = { semicircle = { plane = \"xy\", direction = \"+\" } }\n", &["segment 1", "diameter is zero"]),
-        ("off.toml", "to = [500.0, 0.0, 1000.0, 0, 0, 0]\npath = { semicircle = { plane = \"xy\", direction = \"+\" } }\n", &["segment 1", "off the xy plane"]),
+        (
+            "zero.toml",
+            "to = [500.0, 0.0, 1495.0, 0, 0, 0]\npath = { semicircle = { plane = \"xy\", direction = \"+\" } }\n",
+            &["segment 1", "diameter is zero"],
+        ),
+        (
+            "off.toml",
+            "to = [500.0, 0.0, 1000.0, 0, 0, 0]\npath = { semicircle = { plane = \"xy\", direction = \"+\" } }\n",
+            &["segment 1", "off the xy plane"],
+        ),
         ("nan.toml", "to = [nan, 0.0, 1000.0, 0, 0, 0]\npath = \"linear\"\n", &["segment 1", "not a finite number"]),
         ("kind.toml", "to = [600.0, 0.0, 1000.0, 0, 0, 0]\npath = \"spline\"\n", &["kind.toml:6:"]),
-        ("field.toml", "to = [600.0, 0.0, 1000.0, 0, 0, 0]\npath = \"linear\"\nspeed = 3\n", &["field.toml:7:", "speed"]),
+        (
+            "field.toml",
+            "to = [600.0, 0.0, 1000.0, 0, 0, 0]\npath = \"linear\"\nspeed = 3\n",
+            &["field.toml:7:", "speed"],
+        ),
     ];
     for (file, body, pieces) in cases {
         std::fs::write(d.join(file), format!("{head}{body}")).unwrap();

@@ -7,8 +7,7 @@ use std::f64::consts::PI;
 
 use nalgebra::Matrix3;
 
-use crate::dh::dh_transform;
-use crate::{JointVector, KinError, Pose, Robot, DOF};
+use crate::{DOF, JointVector, KinError, Pose, Robot};
 
 /// Which side of joint 1's axis the wrist centre is on, along the arm's own x direction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -58,9 +57,11 @@ struct WristArm {
     d6: f64,
 }
 
-/// Rotation part of `A_i` only.
-fn dh_rotation(robot: &Robot, i: usize, q: f64) -> Matrix3<f64> {
-    dh_transform(&robot.joints[i].dh, q).rotation
+/// Rotation part of `A_i` from the sine and cosine of its DH angle (offset included).
+fn dh_rotation_sc(robot: &Robot, i: usize, st: f64, ct: f64) -> Matrix3<f64> {
+    let row = &robot.joints[i].dh;
+    let (sa, ca) = (row.sin_alpha, row.cos_alpha);
+    Matrix3::new(ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca)
 }
 
 impl Robot {
@@ -77,12 +78,20 @@ impl Robot {
         let zero_d = [1, 2, 4];
         for &i in &zero_a {
             if self.joints[i].dh.a_mm() != 0.0 {
-                return Err(reject(format!("joint {} has a = {} mm (wrist or elbow offset)", i + 1, self.joints[i].dh.a_mm())));
+                return Err(reject(format!(
+                    "joint {} has a = {} mm (wrist or elbow offset)",
+                    i + 1,
+                    self.joints[i].dh.a_mm()
+                )));
             }
         }
         for &i in &zero_d {
             if self.joints[i].dh.d_mm() != 0.0 {
-                return Err(reject(format!("joint {} has d = {} mm (wrist or shoulder offset)", i + 1, self.joints[i].dh.d_mm())));
+                return Err(reject(format!(
+                    "joint {} has d = {} mm (wrist or shoulder offset)",
+                    i + 1,
+                    self.joints[i].dh.d_mm()
+                )));
             }
         }
         let arm = WristArm {
@@ -109,7 +118,7 @@ impl Robot {
         let flange = self.base.inverse().compose(target).compose(&self.tool.inverse());
         let r06 = flange.rotation;
         let pw = flange.position_mm - arm.d6 * r06.column(2);
-        let rho = pw.x.hypot(pw.y);
+        let rho = (pw.x * pw.x + pw.y * pw.y).sqrt();
         let h = pw.z - arm.d1;
         let reach = (rho * rho + h * h).sqrt();
         let (outer, inner) = (arm.a2 + arm.d4, (arm.a2 - arm.d4).abs());
@@ -118,18 +127,27 @@ impl Robot {
             return Err(KinError::OutOfReach { distance_mm });
         }
         let s3 = ((reach * reach - arm.a2 * arm.a2 - arm.d4 * arm.d4) / (2.0 * arm.a2 * arm.d4)).clamp(-1.0, 1.0);
-        let theta1_front = if rho > 1e-9 { pw.y.atan2(pw.x) } else { 0.0 };
+        // Sines and cosines of θ1…θ3 come from the same geometry as the angles, so R03 needs
+        // no trigonometric call: θ1 = atan2(y, x) has (sin, cos) = (y, x)/ρ, and so on.
+        let (theta1_front, s1, c1) =
+            if rho > 1e-9 { (pw.y.atan2(pw.x), pw.y / rho, pw.x / rho) } else { (0.0, 0.0, 1.0) };
+        let c3_up = (1.0 - s3 * s3).max(0.0).sqrt();
+        let asin_s3 = s3.asin();
         let offsets: [f64; DOF] = std::array::from_fn(|i| self.joints[i].dh.theta_offset_rad());
 
-        let mut out = Vec::with_capacity(8);
+        let mut out = Vec::with_capacity(16);
         let mut outside = 0;
-        for (shoulder, theta1, r) in [(Shoulder::Front, theta1_front, rho), (Shoulder::Back, theta1_front + PI, -rho)] {
-            for (elbow, theta3) in [(Elbow::Up, s3.asin()), (Elbow::Down, PI - s3.asin())] {
-                let (k1, k2) = (arm.a2 + arm.d4 * s3, arm.d4 * theta3.cos());
-                let theta2 = (k2 * r - k1 * h).atan2(k1 * r + k2 * h);
-                let r03 = dh_rotation(self, 0, theta1 - offsets[0])
-                    * dh_rotation(self, 1, theta2 - offsets[1])
-                    * dh_rotation(self, 2, theta3 - offsets[2]);
+        for (shoulder, theta1, (s1, c1), r) in
+            [(Shoulder::Front, theta1_front, (s1, c1), rho), (Shoulder::Back, theta1_front + PI, (-s1, -c1), -rho)]
+        {
+            for (elbow, theta3, c3) in [(Elbow::Up, asin_s3, c3_up), (Elbow::Down, PI - asin_s3, -c3_up)] {
+                let (k1, k2) = (arm.a2 + arm.d4 * s3, arm.d4 * c3);
+                let (y2, x2) = (k2 * r - k1 * h, k1 * r + k2 * h);
+                let theta2 = y2.atan2(x2);
+                let n2 = (x2 * x2 + y2 * y2).sqrt();
+                let (s2, c2) = if n2 > 0.0 { (y2 / n2, x2 / n2) } else { (0.0, 1.0) };
+                let r03 =
+                    dh_rotation_sc(self, 0, s1, c1) * dh_rotation_sc(self, 1, s2, c2) * dh_rotation_sc(self, 2, s3, c3);
                 let m = r03.transpose() * r06;
                 for (wrist, [t4, t5, t6]) in wrist_angles(&m, wrist_hint + offsets[3]) {
                     let dh_angles = [theta1, theta2, theta3, t4, t5, t6];
@@ -194,7 +212,7 @@ impl Robot {
 /// θ4, θ5, θ6 (DH angles) of `R36 = R03ᵀ R06` for both wrist branches. With
 /// `α4 = −90°, α5 = 90°`: third column `(c4 s5, s4 s5, c5)`, third row `(−s5 c6, s5 s6, c5)`.
 fn wrist_angles(m: &Matrix3<f64>, theta4_hint: f64) -> [(Wrist, [f64; 3]); 2] {
-    let s5 = m[(0, 2)].hypot(m[(1, 2)]);
+    let s5 = (m[(0, 2)] * m[(0, 2)] + m[(1, 2)] * m[(1, 2)]).sqrt();
     let c5 = m[(2, 2)];
     let (t4, t5, t6) = if s5 > 1e-10 {
         (m[(1, 2)].atan2(m[(0, 2)]), s5.atan2(c5), m[(2, 1)].atan2(-m[(2, 0)]))
@@ -212,8 +230,22 @@ fn wrist_angles(m: &Matrix3<f64>, theta4_hint: f64) -> [(Wrist, [f64; 3]); 2] {
 
 /// Wraps an angle into (−π, π].
 fn wrap(a: f64) -> f64 {
-    let w = (a + PI).rem_euclid(2.0 * PI) - PI;
-    if w <= -PI { w + 2.0 * PI } else { w }
+    // The angles here come from atan2/asin plus at most a few half turns: a loop of whole
+    // turns is exact where `rem_euclid` (an fmod call) costs ~10 ns each.
+    if !a.is_finite() {
+        return a;
+    }
+    let mut w = a;
+    if w.abs() > 8.0 * PI {
+        w = (w + PI).rem_euclid(2.0 * PI) - PI;
+    }
+    while w > PI {
+        w -= 2.0 * PI;
+    }
+    while w <= -PI {
+        w += 2.0 * PI;
+    }
+    w
 }
 
 #[cfg(test)]

@@ -6,7 +6,7 @@ use nalgebra::{Vector3, Vector6};
 
 use crate::jacobian::{rotation_angle, rotation_error};
 use crate::pinv::{damped_least_squares, greville};
-use crate::{JointVector, KinError, Pose, Robot, DOF};
+use crate::{DOF, JointVector, KinError, Pose, Robot};
 
 /// Which inverse of the Jacobian makes the step.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -18,10 +18,20 @@ pub enum Inverse {
 }
 
 /// What happens when a step would carry a joint past its limit.
+///
+/// With either holding policy, a joint that sits at a limit and that the step would push
+/// further out is taken out of the step: the other joints' step is solved again without it,
+/// so they do not count on a motion that cannot happen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LimitPolicy {
-    /// Hold the joint at the limit (the thesis's behaviour, §5.1).
+    /// Hold the joint at the limit (the thesis's behaviour, §5.1). Use this when every
+    /// iteration is a trajectory point ([`IkOptions::record_iterations`]).
     Hold,
+    /// First try the same angle a whole turn away (the same pose, for joints with more than
+    /// 360° of travel such as the Manutec's 1, 4 and 6); hold the joint only if that is outside
+    /// its limits too. For point-to-point solves: between two iterations the joint jumps by
+    /// 360°, so this is not for trajectories.
+    HoldOrTurn,
     /// Let joints pass their limits (for analysis only).
     Ignore,
 }
@@ -37,10 +47,13 @@ pub struct IkOptions {
     pub max_iterations: usize,
     /// Default [`Inverse::Greville`].
     pub inverse: Inverse,
-    /// Default [`LimitPolicy::Hold`].
+    /// Default [`LimitPolicy::HoldOrTurn`].
     pub limits: LimitPolicy,
     /// Largest change of any joint in one iteration, deg; a larger step is scaled down as a
-    /// whole, keeping its direction. Default `None` (unlimited, as the thesis).
+    /// whole, keeping its direction. Default `Some(35.0)`: near a singularity the full
+    /// Newton step is huge and throws the joints against their limits. `None` is the thesis's
+    /// unlimited step (needed to land on the thesis's wrist branch when a path starts at the
+    /// Manutec's wrist singularity, Table 5.3 sim 10).
     pub max_step_deg: Option<f64>,
     /// Keep the joints after every iteration in [`IkSolution::iterations_q`]. Default false.
     pub record_iterations: bool,
@@ -53,8 +66,8 @@ impl Default for IkOptions {
             orientation_tolerance_deg: 0.1,
             max_iterations: 100,
             inverse: Inverse::Greville,
-            limits: LimitPolicy::Hold,
-            max_step_deg: None,
+            limits: LimitPolicy::HoldOrTurn,
+            max_step_deg: Some(35.0),
             record_iterations: false,
         }
     }
@@ -116,12 +129,29 @@ impl Robot {
         let mut iterations = 0;
         while (e_pos > options.position_tolerance_mm || e_rot > tol_rot) && iterations < options.max_iterations {
             let dx = twist_error(&pose, target, e_rot);
-            let j = self.jacobian(&q);
-            let pinv = match options.inverse {
-                Inverse::Greville => greville(&j),
-                Inverse::Damped { lambda } => damped_least_squares(&j, lambda),
-            };
-            let mut dq = pinv * dx;
+            let mut j = self.jacobian(&q);
+            let mut dq = step(&j, &dx, options.inverse);
+            if options.limits != LimitPolicy::Ignore {
+                // Joints held at a limit that the step pushes further out: drop their columns
+                // and solve again for the others, until no more joints drop out.
+                for _ in 0..DOF {
+                    let mut dropped = false;
+                    for (i, joint) in self.joints.iter().enumerate() {
+                        let at_max = q[i] >= joint.max_rad && dq[i] > 0.0;
+                        let at_min = q[i] <= joint.min_rad && dq[i] < 0.0;
+                        let turns =
+                            options.limits == LimitPolicy::HoldOrTurn && whole_turn_into(joint, q[i] + dq[i]).is_some();
+                        if (at_max || at_min) && !turns && j.column(i).iter().any(|&v| v != 0.0) {
+                            j.column_mut(i).fill(0.0);
+                            dropped = true;
+                        }
+                    }
+                    if !dropped {
+                        break;
+                    }
+                    dq = step(&j, &dx, options.inverse);
+                }
+            }
             if let Some(limit) = max_step {
                 let largest = dq.amax();
                 if largest > limit {
@@ -131,7 +161,14 @@ impl Robot {
             for (qi, d) in q.iter_mut().zip(dq.iter()) {
                 *qi += d;
             }
-            if options.limits == LimitPolicy::Hold {
+            if options.limits == LimitPolicy::HoldOrTurn {
+                for (qi, joint) in q.iter_mut().zip(&self.joints) {
+                    if !joint.within_limits(*qi) {
+                        *qi = whole_turn_into(joint, *qi).unwrap_or(*qi);
+                    }
+                }
+            }
+            if options.limits != LimitPolicy::Ignore {
                 for (l, c) in limited.iter_mut().zip(self.clamp_to_limits(&mut q)) {
                     *l |= c;
                 }
@@ -153,6 +190,21 @@ impl Robot {
             iterations_q,
         })
     }
+}
+
+/// `J⁺ Δx` with the chosen inverse.
+fn step(j: &nalgebra::Matrix6<f64>, dx: &Vector6<f64>, inverse: Inverse) -> Vector6<f64> {
+    let pinv = match inverse {
+        Inverse::Greville => greville(j),
+        Inverse::Damped { lambda } => damped_least_squares(j, lambda),
+    };
+    pinv * dx
+}
+
+/// `q_rad` moved by a whole turn into the joint's limits, if one turn does it.
+fn whole_turn_into(joint: &crate::Joint, q_rad: f64) -> Option<f64> {
+    let tau = std::f64::consts::TAU;
+    [q_rad - tau, q_rad + tau].into_iter().find(|&v| joint.within_limits(v))
 }
 
 fn errors(current: &Pose, target: &Pose) -> (f64, f64) {

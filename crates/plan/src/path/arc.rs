@@ -49,14 +49,22 @@ impl Arc {
     /// Half a circle with the diameter from `start` to `end` projected on `plane`; it bulges
     /// towards `direction` along the plane's second axis, or along its first axis when the
     /// diameter lies along the second. The normal coordinate varies linearly.
-    pub fn semicircle(start: Vector3<f64>, end: Vector3<f64>, plane: Plane, direction: Direction) -> Result<Arc, PlanError> {
+    pub fn semicircle(
+        start: Vector3<f64>,
+        end: Vector3<f64>,
+        plane: Plane,
+        direction: Direction,
+    ) -> Result<Arc, PlanError> {
         let diameter = plane.project(&(end - start));
         let length = diameter.norm();
         if length < SAME_POINT_MM {
             let reason = if (end - start).norm() < SAME_POINT_MM {
                 "its diameter is zero (the target is the start)".to_string()
             } else {
-                format!("its diameter lies off the {} plane (start and target differ only along its normal)", plane.name())
+                format!(
+                    "its diameter lies off the {} plane (start and target differ only along its normal)",
+                    plane.name()
+                )
             };
             return Err(PlanError::BadPath { reason });
         }
@@ -86,11 +94,14 @@ impl Arc {
         let (a, b) = (via - start, end - start);
         let normal = a.cross(&b);
         if normal.norm() < SAME_POINT_MM * a.norm().max(b.norm()).max(1.0) {
-            return Err(PlanError::BadPath { reason: "the start, via point and target are collinear or coincide".into() });
+            return Err(PlanError::BadPath {
+                reason: "the start, via point and target are collinear or coincide".into(),
+            });
         }
         // Circumcentre of the triangle (start, via, end).
         let centre = start
-            + (normal.cross(&a) * b.norm_squared() + b.cross(&normal) * a.norm_squared()) / (2.0 * normal.norm_squared());
+            + (normal.cross(&a) * b.norm_squared() + b.cross(&normal) * a.norm_squared())
+                / (2.0 * normal.norm_squared());
         let radius = (start - centre).norm();
         let u = (start - centre) / radius;
         let w = normal.normalize().cross(&u);
@@ -162,7 +173,8 @@ mod tests {
     /// Table 5.2 sim 2: x 500 → 850 in the xy plane, bulging to +y, ends at (850, 0, 1495).
     #[test]
     fn semicircle_xy_bulges_along_plus_y() {
-        let arc = Arc::semicircle(v(500.0, 0.0, 1495.0), v(850.0, 0.0, 1495.0), Plane::Xy, Direction::Positive).unwrap();
+        let arc =
+            Arc::semicircle(v(500.0, 0.0, 1495.0), v(850.0, 0.0, 1495.0), Plane::Xy, Direction::Positive).unwrap();
         assert!((arc.position_at(0.0) - v(500.0, 0.0, 1495.0)).norm() < 1e-9);
         assert!((arc.position_at(0.5) - v(675.0, 175.0, 1495.0)).norm() < 1e-9);
         assert!((arc.position_at(1.0) - v(850.0, 0.0, 1495.0)).norm() < 1e-9);
@@ -174,7 +186,8 @@ mod tests {
     /// Table 5.2 sim 5: the normal coordinate (z) varies linearly from 1495 to 1200.
     #[test]
     fn semicircle_varies_the_normal_coordinate_linearly() {
-        let arc = Arc::semicircle(v(500.0, 0.0, 1495.0), v(850.0, 0.0, 1200.0), Plane::Xy, Direction::Positive).unwrap();
+        let arc =
+            Arc::semicircle(v(500.0, 0.0, 1495.0), v(850.0, 0.0, 1200.0), Plane::Xy, Direction::Positive).unwrap();
         let mid = arc.position_at(0.5);
         assert!((mid - v(675.0, 175.0, 1347.5)).norm() < 1e-9, "{mid:?}");
     }
@@ -183,9 +196,11 @@ mod tests {
     /// (over the top), then − back (under the bottom).
     #[test]
     fn chapter_8_circle_as_two_semicircles() {
-        let up = Arc::semicircle(v(850.0, -200.0, 1400.0), v(850.0, 200.0, 1400.0), Plane::Yz, Direction::Positive).unwrap();
+        let up =
+            Arc::semicircle(v(850.0, -200.0, 1400.0), v(850.0, 200.0, 1400.0), Plane::Yz, Direction::Positive).unwrap();
         assert!((up.position_at(0.5) - v(850.0, 0.0, 1600.0)).norm() < 1e-9);
-        let down = Arc::semicircle(v(850.0, 200.0, 1400.0), v(850.0, -200.0, 1400.0), Plane::Yz, Direction::Negative).unwrap();
+        let down =
+            Arc::semicircle(v(850.0, 200.0, 1400.0), v(850.0, -200.0, 1400.0), Plane::Yz, Direction::Negative).unwrap();
         assert!((down.position_at(0.5) - v(850.0, 0.0, 1200.0)).norm() < 1e-9);
     }
 
@@ -221,6 +236,8 @@ mod tests {
         assert!((c.position_at(1.0) - s).norm() < 1e-9);
         // Counter-clockwise about +x: from −y towards −z.
         assert!((c.position_at(0.25) - v(850.0, 0.0, 1200.0)).norm() < 1e-9);
-        assert!(Arc::full_circle(s, v(850.0, 0.0, 1400.0), v(850.0, 0.0, 1400.0), Plane::Yz, Direction::Positive).is_err());
+        assert!(
+            Arc::full_circle(s, v(850.0, 0.0, 1400.0), v(850.0, 0.0, 1400.0), Plane::Yz, Direction::Positive).is_err()
+        );
     }
 }

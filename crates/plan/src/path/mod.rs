@@ -84,7 +84,8 @@ impl PositionPath {
                 const LOCAL: usize = 16;
                 let whole = (0..=WHOLE).map(|i| (i as f64 / WHOLE as f64, 1.0 / WHOLE as f64));
                 let width = (t_hi - t_lo).max(1e-6);
-                let local = (0..=LOCAL).map(|i| ((t_lo + width * i as f64 / LOCAL as f64).clamp(0.0, 1.0), width / LOCAL as f64));
+                let local = (0..=LOCAL)
+                    .map(|i| ((t_lo + width * i as f64 / LOCAL as f64).clamp(0.0, 1.0), width / LOCAL as f64));
                 let (t0, step) = whole
                     .chain(local)
                     .min_by(|a, b| dist(a.0).total_cmp(&dist(b.0)))
@@ -134,12 +135,9 @@ mod tests {
     fn arc_distance_finds_the_nearest_point() {
         let start = Vector3::new(500.0, 0.0, 1495.0);
         let end = Vector3::new(850.0, 0.0, 1495.0);
-        let path = PositionPath::new(
-            &PathKind::Semicircle { plane: Plane::Xy, direction: Direction::Positive },
-            start,
-            end,
-        )
-        .unwrap();
+        let path =
+            PositionPath::new(&PathKind::Semicircle { plane: Plane::Xy, direction: Direction::Positive }, start, end)
+                .unwrap();
         // A point 2 mm outside the circle at 60°.
         let c = Vector3::new(675.0, 0.0, 1495.0);
         let a = 120f64.to_radians();

@@ -4,13 +4,13 @@
 use std::io::Write;
 
 use clap::Args;
-use miette::{miette, IntoDiagnostic, Result};
+use miette::{IntoDiagnostic, Result, miette};
 use serde::{Deserialize, Serialize};
 use trajeto_kin::{JointVector, Robot};
 
+use crate::Outcome;
 use crate::format;
 use crate::input;
-use crate::Outcome;
 
 #[derive(Debug, Args)]
 pub struct FkArgs {
@@ -90,7 +90,12 @@ fn write_one(robot: &Robot, q: &JointVector, args: &FkArgs, out: &mut impl Write
             rpy_deg: pose.rpy(),
             jacobian: jacobian.as_ref().map(format::rows),
             points: points.as_ref().map(|p| {
-                robot.points.iter().zip(p).map(|(poi, v)| PointJson { name: &poi.name, xyz_mm: [v.x, v.y, v.z] }).collect()
+                robot
+                    .points
+                    .iter()
+                    .zip(p)
+                    .map(|(poi, v)| PointJson { name: &poi.name, xyz_mm: [v.x, v.y, v.z] })
+                    .collect()
             }),
         };
         serde_json::to_writer(&mut *out, &json).into_diagnostic()?;

@@ -4,14 +4,14 @@
 use std::io::Write;
 
 use clap::{Args, ValueEnum};
-use miette::{miette, IntoDiagnostic, Result};
+use miette::{IntoDiagnostic, Result, miette};
 use nalgebra::Matrix4;
 use serde::{Deserialize, Serialize};
 use trajeto_kin::{AnalyticSolution, Elbow, IkOptions, Inverse, JointVector, KinError, Pose, Robot, Shoulder, Wrist};
 
+use crate::Outcome;
 use crate::format;
 use crate::input;
-use crate::Outcome;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Method {
@@ -48,9 +48,10 @@ pub struct IkArgs {
     /// Numeric: iteration budget.
     #[arg(long, default_value_t = 100)]
     max_iterations: usize,
-    /// Numeric: largest joint change per iteration, deg (unlimited by default, as the thesis).
-    #[arg(long)]
-    max_step_deg: Option<f64>,
+    /// Numeric: largest joint change per iteration, deg (35 by default; `inf` for the thesis's
+    /// unlimited step).
+    #[arg(long, default_value_t = 35.0)]
+    max_step_deg: f64,
     /// Numeric: damped least squares with this damping (mm) instead of Greville's pseudoinverse.
     #[arg(long)]
     damping_mm: Option<f64>,
@@ -107,7 +108,8 @@ pub fn run(args: IkArgs) -> Result<Outcome> {
     let mut failures = 0usize;
     input::for_each_stdin_line(|n, line| {
         let parsed = parse_line(&robot, line, &default_seed, args.strict).map_err(|e| format!("line {n}: {e}"));
-        let result = parsed.and_then(|(target, seed)| solve(&robot, &target, &seed, &args).map_err(|e| format!("line {n}: {e}")));
+        let result = parsed
+            .and_then(|(target, seed)| solve(&robot, &target, &seed, &args).map_err(|e| format!("line {n}: {e}")));
         match result {
             Ok(answer) => write_answer(&robot, &answer, &args, &mut out),
             Err(error) if args.json => {
@@ -136,7 +138,12 @@ fn pose_from_numbers(v: &[f64]) -> Result<Pose, String> {
     Ok(Pose::from_array(a))
 }
 
-fn parse_line(robot: &Robot, line: &str, default_seed: &JointVector, strict: bool) -> Result<(Pose, JointVector), String> {
+fn parse_line(
+    robot: &Robot,
+    line: &str,
+    default_seed: &JointVector,
+    strict: bool,
+) -> Result<(Pose, JointVector), String> {
     if !line.starts_with('{') {
         let v = input::numbers(line, 0).map_err(|e| e.to_string())?;
         return Ok((pose_from_numbers(&v)?, *default_seed));
@@ -179,7 +186,12 @@ fn solve(robot: &Robot, target: &Pose, seed: &JointVector, args: &IkArgs) -> Res
             Ok(_) => {
                 let s = robot.ik_analytic_nearest(target, seed)?;
                 let (e_pos, e_rot) = trajeto_kin::pose_error(&robot.tcp_pose(&s.q), target);
-                return Ok(Answer::One { q: s.q, position_error_mm: e_pos, orientation_error_deg: e_rot.to_degrees(), iterations: 0 });
+                return Ok(Answer::One {
+                    q: s.q,
+                    position_error_mm: e_pos,
+                    orientation_error_deg: e_rot.to_degrees(),
+                    iterations: 0,
+                });
             }
             Err(KinError::NoAnalyticSolution { .. }) if !required && !args.all => {}
             Err(e) => return Err(e),
@@ -190,7 +202,7 @@ fn solve(robot: &Robot, target: &Pose, seed: &JointVector, args: &IkArgs) -> Res
         orientation_tolerance_deg: args.orientation_tolerance_deg,
         max_iterations: args.max_iterations,
         inverse: args.damping_mm.map_or(Inverse::Greville, |lambda| Inverse::Damped { lambda }),
-        max_step_deg: args.max_step_deg,
+        max_step_deg: args.max_step_deg.is_finite().then_some(args.max_step_deg),
         ..IkOptions::default()
     };
     let s = robot.ik_numeric(target, seed, &options)?.into_result()?;
@@ -239,7 +251,8 @@ fn write_answer(robot: &Robot, answer: &Answer, args: &IkArgs, out: &mut impl Wr
         Answer::All(solutions) => {
             writeln!(out, "{} solutions within the joint limits:", solutions.len()).into_diagnostic()?;
             for s in solutions {
-                writeln!(out, "  {:<18} {}", label(s), format::joints_line(&s.q.map(f64::to_degrees))).into_diagnostic()?;
+                writeln!(out, "  {:<18} {}", label(s), format::joints_line(&s.q.map(f64::to_degrees)))
+                    .into_diagnostic()?;
             }
             Ok(())
         }

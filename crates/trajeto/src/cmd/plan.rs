@@ -5,10 +5,10 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use miette::{miette, IntoDiagnostic, Result, WrapErr};
+use miette::{IntoDiagnostic, Result, WrapErr, miette};
 use trajeto_plan::timing::JointLimits;
-use trajeto_plan::trajectory::{write_atomically, Header, SpatialTrace, Trajectory};
-use trajeto_plan::{plan, PlanOptions, PlanReport, Task};
+use trajeto_plan::trajectory::{Header, SpatialTrace, Trajectory, write_atomically};
+use trajeto_plan::{PlanOptions, PlanReport, Task, plan};
 
 use crate::Outcome;
 

@@ -5,14 +5,14 @@
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
-use miette::{miette, IntoDiagnostic, Result};
+use miette::{IntoDiagnostic, Result, miette};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use trajeto_kin::Robot;
-use trajeto_plan::trajectory::{write_atomically, SpatialTrace};
+use trajeto_plan::trajectory::{SpatialTrace, write_atomically};
 
-use crate::cmd::trajectory::read;
 use crate::Outcome;
+use crate::cmd::trajectory::read;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Projection {
@@ -37,8 +37,14 @@ pub struct PlotArgs {
 
 const SIZE: (u32, u32) = (1200, 700);
 const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
-const JOINT_COLOURS: [RGBColor; 6] =
-    [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44), RGBColor(148, 103, 189), RGBColor(140, 86, 75), RGBColor(23, 190, 207)];
+const JOINT_COLOURS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(23, 190, 207),
+];
 
 /// One polyline of the figure, split where the colliding flag changes so those runs are red.
 struct Series {
@@ -75,7 +81,12 @@ pub fn run(args: PlotArgs) -> Result<Outcome> {
             };
             let points = trace.points_mm().iter().map(|v| (v[a], v[b])).collect();
             let series = vec![Series { label: "TCP".into(), colour: JOINT_COLOURS[0], points }];
-            (format!("spatial trace, {}-{} plane", names.0, names.1), format!("{} (mm)", names.0), format!("{} (mm)", names.1), series)
+            (
+                format!("spatial trace, {}-{} plane", names.0, names.1),
+                format!("{} (mm)", names.0),
+                format!("{} (mm)", names.1),
+                series,
+            )
         }
     };
     let title = format!("{} — {title}", args.input.display());
@@ -84,8 +95,17 @@ pub fn run(args: PlotArgs) -> Result<Outcome> {
     Ok(Outcome::Success)
 }
 
-fn render(output: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series], colliding: &[bool], equal_axes: bool) -> Result<()> {
-    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).map_err(|_| miette!("embedded font is unreadable"))?;
+fn render(
+    output: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    colliding: &[bool],
+    equal_axes: bool,
+) -> Result<()> {
+    plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
+        .map_err(|_| miette!("embedded font is unreadable"))?;
     let extension = output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     match extension.as_deref() {
         Some("svg") => {
@@ -127,9 +147,10 @@ fn draw<B: DrawingBackend>(
     let err = |e: DrawingAreaErrorKind<B::ErrorType>| miette!("drawing failed: {e}");
     root.fill(&WHITE).map_err(err)?;
     let all = series.iter().flat_map(|s| s.points.iter());
-    let (mut x0, mut x1, mut y0, mut y1) = all.fold((f64::MAX, f64::MIN, f64::MAX, f64::MIN), |(a, b, c, d), &(x, y)| {
-        (a.min(x), b.max(x), c.min(y), d.max(y))
-    });
+    let (mut x0, mut x1, mut y0, mut y1) = all
+        .fold((f64::MAX, f64::MIN, f64::MAX, f64::MIN), |(a, b, c, d), &(x, y)| {
+            (a.min(x), b.max(x), c.min(y), d.max(y))
+        });
     if equal_axes {
         // Same scale on both axes so the trace keeps its shape.
         let half = 0.5 * (x1 - x0).max(y1 - y0).max(1.0);

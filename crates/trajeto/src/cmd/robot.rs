@@ -59,9 +59,11 @@ struct RobotJson {
 pub fn run(command: RobotCommand) -> Result<Outcome> {
     match command {
         RobotCommand::List(args) => {
-            let robots: Vec<Robot> = Robot::builtin_names().map(Robot::builtin).collect::<Result<_, _>>().into_diagnostic()?;
+            let robots: Vec<Robot> =
+                Robot::builtin_names().map(Robot::builtin).collect::<Result<_, _>>().into_diagnostic()?;
             if args.json {
-                let list: Vec<_> = robots.iter().map(|r| serde_json::json!({"name": r.name, "description": r.description})).collect();
+                let list: Vec<_> =
+                    robots.iter().map(|r| serde_json::json!({"name": r.name, "description": r.description})).collect();
                 println!("{}", serde_json::to_string(&list).into_diagnostic()?);
             } else {
                 for r in robots {
@@ -104,7 +106,15 @@ pub fn run(command: RobotCommand) -> Result<Outcome> {
             for j in &json.joints {
                 println!(
                     "{:<6} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>10.1} {:>11.1}",
-                    j.name, j.d_mm, j.a_mm, j.alpha_deg, j.theta_offset_deg, j.min_deg, j.max_deg, j.max_speed_deg_s, j.max_accel_deg_s2
+                    j.name,
+                    j.d_mm,
+                    j.a_mm,
+                    j.alpha_deg,
+                    j.theta_offset_deg,
+                    j.min_deg,
+                    j.max_deg,
+                    j.max_speed_deg_s,
+                    j.max_accel_deg_s2
                 );
             }
             println!("home  {}", crate::format::joints_line(&json.home_deg));

@@ -4,14 +4,14 @@
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
-use miette::{miette, IntoDiagnostic, Result, WrapErr};
+use miette::{IntoDiagnostic, Result, WrapErr, miette};
 use trajeto_kin::Robot;
-use trajeto_plan::interp::{filter, interpolate, Filter, InterpOptions};
+use trajeto_plan::interp::{Filter, InterpOptions, filter, interpolate};
 use trajeto_plan::timing::JointLimits;
 use trajeto_plan::trajectory::{self, Reduction, SpatialTrace, Trajectory, TrajectoryInfo};
 
-use crate::format;
 use crate::Outcome;
+use crate::format;
 
 /// A `.ref` file, read with its name in any error.
 pub fn read(path: &Path) -> Result<Trajectory> {
@@ -126,10 +126,15 @@ pub fn reduce(args: ReduceArgs) -> Result<Outcome> {
         (_, Some(k), _) => trajectory::reduce(&input, Reduction::Every(k)).into_diagnostic()?,
         (_, _, Some((first, last))) => {
             if last > input.len() {
-                return Err(miette!("{}: point {last} does not exist: the trajectory has {} points", args.input.display(), input.len()));
+                return Err(miette!(
+                    "{}: point {last} does not exist: the trajectory has {} points",
+                    args.input.display(),
+                    input.len()
+                ));
             }
-            let (header, points, colliding) = input.clone().into_parts();
-            Trajectory::with_colliding(header, points[first - 1..last].to_vec(), colliding[first - 1..last].to_vec())
+            let points = input.points_deg()[first - 1..last].to_vec();
+            let colliding = input.colliding()[first - 1..last].to_vec();
+            Trajectory::with_colliding(input.header.clone(), points, colliding)
                 .ok_or_else(|| miette!("internal: points and flags differ in length"))?
         }
         _ => unreachable!("clap requires one of --keep, --every, --range"),
@@ -175,16 +180,26 @@ pub fn info(args: InfoArgs) -> Result<Outcome> {
     let robot = Robot::load(&args.robot).into_diagnostic()?;
     let t = read(&args.input)?;
     let limits = JointLimits::of(&robot).into_diagnostic()?;
-    let info = TrajectoryInfo::of(&t, Some(&limits)).into_diagnostic().wrap_err_with(|| args.input.display().to_string())?;
+    let info =
+        TrajectoryInfo::of(&t, Some(&limits)).into_diagnostic().wrap_err_with(|| args.input.display().to_string())?;
     if args.json {
         println!("{}", serde_json::to_string(&info).into_diagnostic()?);
         return Ok(Outcome::Success);
     }
     let h = &info.header;
     let show = |v: &Option<String>| v.clone().unwrap_or_else(|| "-".into());
-    println!("name        {}{}", show(&h.name), if h.incomplete { "  (INCOMPLETE: planning stopped early)" } else { "" });
+    println!(
+        "name        {}{}",
+        show(&h.name),
+        if h.incomplete { "  (INCOMPLETE: planning stopped early)" } else { "" }
+    );
     println!("previous    {}", show(&h.previous));
-    println!("correction  {}   module {}   panel {}", show(&h.positioning_correction), show(&h.actuation_module), show(&h.panel));
+    println!(
+        "correction  {}   module {}   panel {}",
+        show(&h.positioning_correction),
+        show(&h.actuation_module),
+        show(&h.panel)
+    );
     println!("obstacles   {}   tool {}   mobile base {}", show(&h.obstacles), show(&h.tool), show(&h.mobile_base));
     println!("points      {} ({} flagged colliding)", info.points, info.colliding_points);
     if let Some(d) = info.duration_s {
