@@ -61,7 +61,8 @@ fn show_prints_a_hole_as_the_cli_documents() {
     assert_eq!(serde_json::to_string(&plate.dims_mm).unwrap(), r#"{"x":13,"y":200,"z":900}"#);
 }
 
-/// Joints that put the pin's tip at `xyz` with the tool orientation `rpy`.
+/// Joints that put the tool centre point (the flange, as in the thesis) at `xyz` with the
+/// tool orientation `rpy`.
 fn reach(cell: &Cell, xyz: [f64; 3], rpy: [f64; 3]) -> (trajeto_kin::Robot, trajeto_kin::JointVector) {
     let robot = cell.robot().expect("robot");
     let target = Pose::from_xyz_rpy(xyz[0], xyz[1], xyz[2], rpy[0], rpy[1], rpy[2]);
@@ -77,14 +78,16 @@ const PANEL_TESTS: [CollisionTest; 2] = [CollisionTest::ToolPanel, CollisionTest
 #[test]
 fn the_pin_meets_the_hole_only_once_pushed_in() {
     let cell = cell();
+    // Inserted: the flange 60 mm short of the panel's face (the thesis engine covers the flange
+    // disc with spheres that stand out of its face), the 120 mm pin through the hole.
     for (approach, inserted, rpy, hole) in [
         (
             [650.0, 60.0, 1100.0],
-            [910.0, 60.0, 1100.0],
+            [840.0, 60.0, 1100.0],
             [0.0, 89.0, 0.0],
             "Painel5p/Cilindros Horizontais/Cilindro Meio",
         ),
-        ([400.0, 550.0, 1100.0], [400.0, 810.0, 1100.0], [-89.0, 0.0, 0.0], "Painel31/Cilindro Meio"),
+        ([400.0, 550.0, 1100.0], [400.0, 740.0, 1100.0], [-89.0, 0.0, 0.0], "Painel31/Cilindro Meio"),
     ] {
         for engine in [Engine::Thesis, Engine::Exact] {
             let (robot, q) = reach(&cell, approach, rpy);

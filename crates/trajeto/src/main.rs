@@ -45,6 +45,11 @@ enum Command {
     Edit(cmd::trajectory::EditArgs),
     /// Plot the joints, or the TCP trace projected on a plane (colliding points in red).
     Plot(cmd::plot::PlotArgs),
+    /// Work environments: compile, show, render, collide (the thesis's Obstáculo).
+    #[command(subcommand)]
+    Scene(cmd::scene::SceneCommand),
+    /// Check every point of a trajectory for collisions (exit code 4 when any).
+    Check(cmd::check::CheckArgs),
 }
 
 /// What a command asks the process to exit with, beyond success.
@@ -69,6 +74,8 @@ fn main() -> ExitCode {
         Command::Info(a) => cmd::trajectory::info(a),
         Command::Edit(a) => cmd::trajectory::edit(a),
         Command::Plot(a) => cmd::plot::run(a),
+        Command::Scene(c) => cmd::scene::run(c),
+        Command::Check(a) => cmd::check::run(a),
     };
     match result {
         Ok(Outcome::Success) => ExitCode::SUCCESS,

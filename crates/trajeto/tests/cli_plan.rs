@@ -115,10 +115,12 @@ fn valve_turn_interpolated_filtered_and_joined() {
     let count = |f: &str| std::fs::read_to_string(d.join(f)).unwrap().lines().count() - 13;
     assert_eq!(info["points"].as_u64().unwrap() as usize, count("approach.ref") + count("turnfl.ref"));
     assert!(count("turnfl.ref") > 10 * count("turnvia.ref"), "interpolation adds points");
-    // The filtered turn ends exactly on the turn's last via point.
-    let last_via = std::fs::read_to_string(d.join("turnvia.ref")).unwrap().lines().last().unwrap().to_string();
-    let last_fl = std::fs::read_to_string(d.join("turnfl.ref")).unwrap().lines().last().unwrap().to_string();
-    assert_eq!(last_via, last_fl);
+    // The filtered turn ends exactly on the turn's last via point (the via point may carry the
+    // collision mark: the tool touches the panel while it turns the valve).
+    let last_line = |f: &str| {
+        std::fs::read_to_string(d.join(f)).unwrap().lines().last().unwrap().trim_end_matches(" *").to_string()
+    };
+    assert_eq!(last_line("turnvia.ref"), last_line("turnfl.ref"));
 }
 
 #[test]
