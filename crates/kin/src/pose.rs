@@ -74,10 +74,9 @@ impl Pose {
         [self.position_mm.x, self.position_mm.y, self.position_mm.z]
     }
 
-    /// Orientation `[ψ, θ, φ]`, deg (see [`rpy_from_matrix`]).
+    /// Orientation `[ψ, θ, φ]`, deg (see [`rpy_from_matrix`]); a negative zero comes out as 0.
     pub fn rpy(&self) -> [f64; 3] {
-        let [psi, theta, phi] = rpy_from_matrix(&self.rotation);
-        [psi.to_degrees(), theta.to_degrees(), phi.to_degrees()]
+        rpy_from_matrix(&self.rotation).map(|a| a.to_degrees() + 0.0)
     }
 
     /// `[x, y, z, ψ, θ, φ]` in mm and deg.

@@ -137,7 +137,7 @@ pub fn reduce(args: ReduceArgs) -> Result<Outcome> {
             Trajectory::with_colliding(input.header.clone(), points, colliding)
                 .ok_or_else(|| miette!("internal: points and flags differ in length"))?
         }
-        _ => unreachable!("clap requires one of --keep, --every, --range"),
+        _ => return Err(miette!("give one of --keep N, --every K or --range FIRST..LAST")),
     };
     let output = args.output.unwrap_or_else(|| trajectory::simula_path(&args.input));
     let count = reduced.len();
@@ -241,7 +241,7 @@ pub fn edit(args: EditArgs) -> Result<Outcome> {
                 .map_err(|_| miette!("--insert-after needs 6 joint values, got {}", args.q_deg.len()))?;
             trajectory::insert_after(&input, i, q).into_diagnostic()?
         }
-        _ => unreachable!("clap requires --delete or --insert-after"),
+        _ => return Err(miette!("give --delete I or --insert-after I q1 … q6")),
     };
     let count = edited.len();
     write(edited, &args.output)?;
