@@ -8,6 +8,7 @@ mod local_vectors;
 pub mod pinv;
 mod pose;
 mod robot;
+pub mod source;
 
 pub use dh::dh_transform;
 pub use error::KinError;

@@ -6,6 +6,7 @@ use std::path::Path;
 use nalgebra::{Matrix3, Vector3};
 use serde::Deserialize;
 
+use crate::source::toml_error_position;
 use crate::{DOF, JointVector, KinError, Pose};
 
 /// One row of the standard Denavit-Hartenberg table (Annex I.1):
@@ -173,7 +174,7 @@ impl Robot {
     /// Parses a description; `file` names it in error messages.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Robot, KinError> {
         let raw: description::RobotFile = toml::from_str(text).map_err(|e| {
-            let (line, column) = e.span().map(|s| line_column(text, s.start)).unwrap_or((1, 1));
+            let (line, column) = toml_error_position(text, &e);
             KinError::Description { file: file.to_string(), line, column, message: e.message().to_string() }
         })?;
         raw.into_robot(file)
@@ -232,14 +233,6 @@ impl Robot {
     pub fn point_index(&self, name: &str) -> Option<usize> {
         self.points.iter().position(|p| p.name == name)
     }
-}
-
-/// 1-based line and column of a byte offset.
-pub(crate) fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rfind('\n').map_or(before.len(), |nl| before.len() - nl - 1) + 1;
-    (line, column)
 }
 
 /// The on-disk TOML format, converted into [`Robot`] after validation.
@@ -469,11 +462,5 @@ mod tests {
         let q = r.joints_from_deg(&[0.0, 0.0, 0.0, 0.0, 121.0, 0.0]).unwrap();
         let e = r.check_limits(&q).unwrap_err();
         assert!(matches!(e, KinError::OutOfLimit { joint: 5, .. }), "{e:?}");
-    }
-
-    #[test]
-    fn line_column_counts_from_one() {
-        assert_eq!(line_column("ab\ncd", 4), (2, 2));
-        assert_eq!(line_column("ab", 0), (1, 1));
     }
 }

@@ -151,18 +151,11 @@ impl Task {
     /// Parses a task; `file` names it in error messages.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Task, PlanError> {
         let raw: raw::TaskFile = toml::from_str(text).map_err(|e| {
-            let (line, column) = e.span().map(|s| line_column(text, s.start)).unwrap_or((1, 1));
+            let (line, column) = trajeto_kin::source::toml_error_position(text, &e);
             PlanError::Task { file: file.to_string(), line, column, message: e.message().to_string() }
         })?;
         raw.into_task(file)
     }
-}
-
-fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rfind('\n').map_or(before.len(), |nl| before.len() - nl - 1) + 1;
-    (line, column)
 }
 
 /// The on-disk layout, validated into [`Task`].

@@ -37,6 +37,8 @@ use serde::{Deserialize, Serialize};
 use toml::Spanned;
 use trajeto_kin::{Pose, Robot};
 
+use trajeto_kin::source::{line_column, toml_error_position};
+
 use crate::def_file::{read_def, resolve_file};
 use crate::{Object, Placement, SceneError, Shape};
 
@@ -134,7 +136,7 @@ impl Cell {
         let path = path.as_ref();
         let file = path.display().to_string();
         let raw: format::CellFile = toml::from_str(text).map_err(|e| {
-            let (line, column) = e.span().map_or((1, 1), |s| line_column(text, s.start));
+            let (line, column) = toml_error_position(text, &e);
             SceneError::Cell { file: file.clone(), line, column, message: e.message().to_string() }
         })?;
         format::Context { text, path, dir: path.parent().unwrap_or(Path::new(".")) }.cell(raw)
@@ -190,14 +192,6 @@ impl Cell {
     pub fn tool(&self) -> Option<&CellObject> {
         self.with_role(Role::Tool).next()
     }
-}
-
-/// 1-based line and column of a byte offset.
-fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rfind('\n').map_or(before.len(), |nl| before.len() - nl - 1) + 1;
-    (line, column)
 }
 
 /// The TOML layout, turned into a [`Cell`] after validation.

@@ -65,6 +65,12 @@ impl CollisionTest {
         CollisionTest::All,
     ];
 
+    /// True for the tests against the cell's objects (tool, panels, module, environment):
+    /// every test but `limits`, `robot/robot` and `all`.
+    pub fn involves_cell(self) -> bool {
+        !matches!(self, CollisionTest::Limits | CollisionTest::RobotRobot | CollisionTest::All)
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             CollisionTest::Limits => "limits",

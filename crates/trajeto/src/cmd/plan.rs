@@ -43,18 +43,6 @@ pub struct PlanArgs {
     engine: String,
 }
 
-/// The tests `plan` runs by itself: robot/robot always (as the thesis's Trajeto, §8.5.1), and
-/// with a cell every test against the cell's objects. Joint limits are the planner's own job.
-const ENVIRONMENT_TESTS: [CollisionTest; 7] = [
-    CollisionTest::RobotTool,
-    CollisionTest::RobotPanel,
-    CollisionTest::RobotModule,
-    CollisionTest::RobotEnvironment,
-    CollisionTest::ToolPanel,
-    CollisionTest::ToolModule,
-    CollisionTest::ToolEnvironment,
-];
-
 #[allow(clippy::print_stdout)]
 pub fn run(args: PlanArgs) -> Result<Outcome> {
     let task = Task::from_file(&args.task).into_diagnostic()?;
@@ -90,9 +78,11 @@ pub fn run(args: PlanArgs) -> Result<Outcome> {
         .wrap_err_with(|| format!("{}", args.task.display()))?;
     bar.finish_and_clear();
 
+    // robot/robot always, as the thesis's Trajeto (§8.5.1); with a cell, every test against
+    // its objects. Joint limits are the planner's own job.
     let mut tests = vec![CollisionTest::RobotRobot];
     if task.cell.is_some() {
-        tests.extend(ENVIRONMENT_TESTS);
+        tests.extend(CollisionTest::EVERY.into_iter().filter(|t| t.involves_cell()));
     }
     let checker = Checker::new(&robot, &cell);
     let check = check_trajectory(&checker, &planned.points, &CheckOptions { tests, safety_mm: args.safety, engine });

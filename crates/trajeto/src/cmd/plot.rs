@@ -46,7 +46,18 @@ const JOINT_COLOURS: [RGBColor; 6] = [
     RGBColor(23, 190, 207),
 ];
 
-/// One polyline of the figure, split where the colliding flag changes so those runs are red.
+/// What is drawn: the lines, their labels, and which points collide.
+struct Figure {
+    title: String,
+    x_label: String,
+    y_label: String,
+    series: Vec<Series>,
+    colliding: Vec<bool>,
+    /// Same scale on both axes (a spatial trace keeps its shape).
+    equal_axes: bool,
+}
+
+/// One polyline of the figure; runs of colliding points are drawn over it in red.
 struct Series {
     label: String,
     colour: RGBColor,
@@ -89,21 +100,20 @@ pub fn run(args: PlotArgs) -> Result<Outcome> {
             )
         }
     };
-    let title = format!("{} — {title}", args.input.display());
-    render(&args.output, &title, &x_label, &y_label, &series, &colliding, args.spatial.is_some())?;
+    let figure = Figure {
+        title: format!("{} — {title}", args.input.display()),
+        x_label,
+        y_label,
+        series,
+        colliding,
+        equal_axes: args.spatial.is_some(),
+    };
+    render(&args.output, &figure)?;
     println!("{}", args.output.display());
     Ok(Outcome::Success)
 }
 
-fn render(
-    output: &Path,
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    series: &[Series],
-    colliding: &[bool],
-    equal_axes: bool,
-) -> Result<()> {
+fn render(output: &Path, figure: &Figure) -> Result<()> {
     plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
         .map_err(|_| miette!("embedded font is unreadable"))?;
     let extension = output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
@@ -112,7 +122,7 @@ fn render(
             let mut svg = String::new();
             {
                 let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-                draw(&root, title, x_label, y_label, series, colliding, equal_axes)?;
+                draw(&root, figure)?;
             }
             write_atomically(output, |w| w.write_all(svg.as_bytes())).map_err(|e| miette!("{}: {e}", output.display()))
         }
@@ -120,7 +130,7 @@ fn render(
             let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
             {
                 let root = BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area();
-                draw(&root, title, x_label, y_label, series, colliding, equal_axes)?;
+                draw(&root, figure)?;
                 root.present().map_err(|e| miette!("{}: {e}", output.display()))?;
             }
             write_atomically(output, |w| {
@@ -135,15 +145,8 @@ fn render(
     }
 }
 
-fn draw<B: DrawingBackend>(
-    root: &DrawingArea<B, Shift>,
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    series: &[Series],
-    colliding: &[bool],
-    equal_axes: bool,
-) -> Result<()> {
+fn draw<B: DrawingBackend>(root: &DrawingArea<B, Shift>, figure: &Figure) -> Result<()> {
+    let Figure { title, x_label, y_label, series, colliding, equal_axes } = figure;
     let err = |e: DrawingAreaErrorKind<B::ErrorType>| miette!("drawing failed: {e}");
     root.fill(&WHITE).map_err(err)?;
     let all = series.iter().flat_map(|s| s.points.iter());
@@ -151,7 +154,7 @@ fn draw<B: DrawingBackend>(
         .fold((f64::MAX, f64::MIN, f64::MAX, f64::MIN), |(a, b, c, d), &(x, y)| {
             (a.min(x), b.max(x), c.min(y), d.max(y))
         });
-    if equal_axes {
+    if *equal_axes {
         // Same scale on both axes so the trace keeps its shape.
         let half = 0.5 * (x1 - x0).max(y1 - y0).max(1.0);
         let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
