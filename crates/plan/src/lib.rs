@@ -16,5 +16,5 @@ pub use check::{CheckOptions, TrajectoryCheck, check_trajectory};
 pub use error::PlanError;
 pub use generator::{Failure, Plan, PlanOptions, SegmentOutcome, plan};
 pub use orientation::{OrientationInterpolation, OrientationPath};
-pub use report::{CollisionInterval, PlanReport, PoseJson, SegmentReport};
+pub use report::{CollisionInterval, PlanReport, SegmentReport};
 pub use task::{Parameters, Segment, Task, Unreachable};

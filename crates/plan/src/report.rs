@@ -3,22 +3,9 @@
 //! and the colliding point intervals. Written as JSON (`--report`) and as a terminal table.
 
 use serde::{Deserialize, Serialize};
-use trajeto_kin::Pose;
+use trajeto_scene::{Number, PoseData};
 
 use crate::{Plan, SegmentOutcome};
-
-/// A pose as `x y z` (mm) and `ψ θ φ` (deg).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct PoseJson {
-    pub xyz_mm: [f64; 3],
-    pub rpy_deg: [f64; 3],
-}
-
-impl From<&Pose> for PoseJson {
-    fn from(p: &Pose) -> Self {
-        Self { xyz_mm: p.xyz(), rpy_deg: p.rpy() }
-    }
-}
 
 /// Consecutive points (1-based, inclusive) where one collision test fails.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -44,8 +31,8 @@ pub struct SegmentReport {
     /// Intermediate poses solved: the divisions plus the subdivisions.
     pub targets: usize,
     pub converged: bool,
-    pub target: PoseJson,
-    pub reached: PoseJson,
+    pub target: PoseData,
+    pub reached: PoseData,
     pub final_q_deg: [f64; 6],
     pub max_path_deviation_mm: f64,
     pub limited_joints: Vec<usize>,
@@ -61,7 +48,7 @@ pub struct FailureReport {
     pub segment: usize,
     /// Fraction of the segment's path at the unreachable pose.
     pub path_fraction: f64,
-    pub target: PoseJson,
+    pub target: PoseData,
     pub position_error_mm: f64,
     pub orientation_error_deg: f64,
     /// How far the arm stopped from the segment's target, mm.
@@ -88,11 +75,11 @@ impl SegmentReport {
             iterations: s.iterations,
             targets: s.targets,
             converged: s.converged,
-            target: PoseJson {
-                xyz_mm: [s.target_xyz_rpy[0], s.target_xyz_rpy[1], s.target_xyz_rpy[2]],
-                rpy_deg: [s.target_xyz_rpy[3], s.target_xyz_rpy[4], s.target_xyz_rpy[5]],
+            target: PoseData {
+                xyz_mm: [0, 1, 2].map(|i| Number(s.target_xyz_rpy[i])),
+                rpy_deg: [3, 4, 5].map(|i| Number(s.target_xyz_rpy[i])),
             },
-            reached: PoseJson::from(&s.reached),
+            reached: PoseData::from(&s.reached),
             final_q_deg: s.final_q.map(f64::to_degrees),
             max_path_deviation_mm: s.max_path_deviation_mm,
             limited_joints: s.limited_joints.clone(),
@@ -111,7 +98,7 @@ impl PlanReport {
             failure: plan.failure.as_ref().map(|f| FailureReport {
                 segment: f.segment,
                 path_fraction: f.path_fraction,
-                target: PoseJson::from(&f.target),
+                target: PoseData::from(&f.target),
                 position_error_mm: f.position_error_mm,
                 orientation_error_deg: f.orientation_error_deg,
                 remaining_mm: f.remaining_mm,
@@ -140,10 +127,10 @@ impl PlanReport {
             "seg  points  iters   dev mm  reached?  limited   desired (x y z mm, ψ θ φ °)                    reached\n",
         );
         for s in &self.segments {
-            let pose = |p: &PoseJson| {
+            let pose = |p: &PoseData| {
                 format!(
                     "{:8.2} {:8.2} {:8.2} {:7.2} {:7.2} {:7.2}",
-                    p.xyz_mm[0], p.xyz_mm[1], p.xyz_mm[2], p.rpy_deg[0], p.rpy_deg[1], p.rpy_deg[2]
+                    p.xyz_mm[0].0, p.xyz_mm[1].0, p.xyz_mm[2].0, p.rpy_deg[0].0, p.rpy_deg[1].0, p.rpy_deg[2].0
                 )
             };
             let limited = if s.limited_joints.is_empty() {
@@ -189,9 +176,9 @@ impl PlanReport {
                 f.segment,
                 f.path_fraction * 100.0,
                 f.remaining_mm,
-                f.target.xyz_mm[0],
-                f.target.xyz_mm[1],
-                f.target.xyz_mm[2],
+                f.target.xyz_mm[0].0,
+                f.target.xyz_mm[1].0,
+                f.target.xyz_mm[2].0,
                 f.position_error_mm,
                 f.orientation_error_deg
             )),
