@@ -22,3 +22,18 @@ pub const DOF: usize = 6;
 
 /// Joint angles in radians (degrees only at the edges: files, CLI, JSON).
 pub type JointVector = [f64; DOF];
+
+#[cfg(test)]
+mod tests {
+    /// A server and a control loop share these across threads.
+    #[test]
+    fn library_types_are_send_and_sync() {
+        fn shareable<T: Send + Sync>() {}
+        shareable::<crate::Robot>();
+        shareable::<crate::Pose>();
+        shareable::<crate::IkOptions>();
+        shareable::<crate::IkSolution>();
+        shareable::<crate::AnalyticSolution>();
+        shareable::<crate::KinError>();
+    }
+}

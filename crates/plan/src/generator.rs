@@ -297,3 +297,18 @@ impl Generator<'_> {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    /// A server and a control loop share these across threads.
+    #[test]
+    fn planning_types_are_send_and_sync() {
+        fn shareable<T: Send + Sync>() {}
+        shareable::<super::Plan>();
+        shareable::<super::PlanOptions>();
+        shareable::<crate::Task>();
+        shareable::<crate::PlanReport>();
+        shareable::<crate::PlanError>();
+        shareable::<crate::TrajectoryCheck>();
+    }
+}
