@@ -41,6 +41,12 @@ use trajeto_kin::Pose;
 use crate::path::{Direction, PathKind, Plane};
 use crate::{OrientationInterpolation, PlanError};
 
+/// Most divisions a segment may have: a guard against a typo that would plan for hours.
+pub const MAX_DIVISIONS: usize = 1_000_000;
+
+/// Most iterations an intermediate pose may take.
+pub const MAX_ITERATIONS: usize = 100_000;
+
 /// Planning parameters (thesis §5.1.3 defaults).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Parameters {
@@ -295,8 +301,8 @@ mod raw {
             file: file.to_string(),
             message: format!("{place}: `{field}` {why}"),
         };
-        if p.divisions == 0 {
-            return Err(bad("divisions", "must be at least 1"));
+        if !(1..=MAX_DIVISIONS).contains(&p.divisions) {
+            return Err(bad("divisions", &format!("must be from 1 to {MAX_DIVISIONS}")));
         }
         if !(p.position_tolerance_mm.is_finite() && p.position_tolerance_mm > 0.0) {
             return Err(bad("position_tolerance_mm", "must be a positive number"));
@@ -304,8 +310,8 @@ mod raw {
         if !(p.orientation_tolerance_deg.is_finite() && p.orientation_tolerance_deg > 0.0) {
             return Err(bad("orientation_tolerance_deg", "must be a positive number"));
         }
-        if p.max_iterations == 0 {
-            return Err(bad("max_iterations", "must be at least 1"));
+        if !(1..=MAX_ITERATIONS).contains(&p.max_iterations) {
+            return Err(bad("max_iterations", &format!("must be from 1 to {MAX_ITERATIONS}")));
         }
         if p.max_step_deg.is_nan() || p.max_step_deg <= 0.0 {
             return Err(bad("max_step_deg", "must be positive (inf for no limit)"));
