@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use trajeto_plan::{PlanOptions, Task, plan};
+use trajeto_plan::{Parameters, PlanOptions, Task, plan};
 
 fn example(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/chapter5").join(name)
@@ -62,4 +62,36 @@ fn table_5_3_final_joints() {
         }
     }
     eprintln!("{report}worst {worst:.3}°");
+}
+
+/// The default generator (slerp orientation, 5° step cap) lands on the thesis's joints too,
+/// except for simulation 10: it starts at the wrist singularity with a roll the wrist cannot
+/// make there, and the default reaches the same poses with the wrist flipped.
+#[test]
+fn table_5_3_with_the_default_generator() {
+    for (file, expected) in ROWS.iter().filter(|(f, _)| *f != "sim10.toml") {
+        let mut task = Task::from_file(example(file)).unwrap();
+        let defaults = Parameters::default();
+        for s in &mut task.segments {
+            s.parameters.orientation = defaults.orientation;
+            s.parameters.max_step_deg = defaults.max_step_deg;
+        }
+        let robot = task.load_robot().unwrap();
+        let result = plan(&robot, &task, &PlanOptions::default(), &mut |_, _| {}).unwrap();
+        assert!(result.complete(), "{file}: {:?}", result.failure);
+        for (seg, want) in result.segments.iter().zip(expected.iter()) {
+            let got = seg.final_q.map(f64::to_degrees);
+            for j in 0..6 {
+                let tol = if j < 3 { 0.5 } else { 1.0 };
+                assert!(
+                    (got[j] - want[j]).abs() <= tol,
+                    "{file} segment {} joint {}: {} vs {}",
+                    seg.index,
+                    j + 1,
+                    got[j],
+                    want[j]
+                );
+            }
+        }
+    }
 }
