@@ -43,10 +43,10 @@ pub fn for_each_stdin_line(mut each: impl FnMut(usize, &str) -> Result<()>) -> R
     }
 }
 
-/// Whitespace- or comma-separated numbers of a plain batch line.
-pub fn numbers(line: &str, line_number: usize) -> Result<Vec<f64>> {
+/// Whitespace- or comma-separated numbers of a plain batch line; the caller names the line.
+pub fn numbers(line: &str) -> Result<Vec<f64>, String> {
     line.split(|c: char| c.is_whitespace() || c == ',')
         .filter(|s| !s.is_empty())
-        .map(|s| s.parse::<f64>().map_err(|_| miette!("stdin line {line_number}: `{s}` is not a number")))
+        .map(|s| s.parse::<f64>().map_err(|_| format!("`{s}` is not a number")))
         .collect()
 }

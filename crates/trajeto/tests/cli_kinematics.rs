@@ -108,7 +108,7 @@ fn ik_json_contract_and_batch_failures_keep_reading() {
     let e = lines[1]["error"].as_str().unwrap();
     assert!(e.contains("line 2") && e.contains("mm"), "{e}");
     assert_eq!(lines[2]["ok"], false);
-    assert!(lines[2]["error"].as_str().unwrap().contains("line 3"));
+    assert_eq!(lines[2]["error"], "line 3: `not` is not a number");
     assert_eq!(lines[3]["ok"], true);
     assert!(!o.status.success(), "failed targets give a non-zero exit");
 }

@@ -4,7 +4,7 @@
 
 use nalgebra::{Vector3, Vector6};
 
-use crate::jacobian::{rotation_angle, rotation_error};
+use crate::jacobian::{pose_error, rotation_error};
 use crate::pinv::{damped_least_squares, greville};
 use crate::{DOF, JointVector, KinError, Pose, Robot};
 
@@ -125,7 +125,7 @@ impl Robot {
         let mut limited = [false; DOF];
         let mut iterations_q = Vec::new();
         let mut pose = self.tcp_pose(&q);
-        let (mut e_pos, mut e_rot) = errors(&pose, target);
+        let (mut e_pos, mut e_rot) = pose_error(&pose, target);
         let mut iterations = 0;
         while (e_pos > options.position_tolerance_mm || e_rot > tol_rot) && iterations < options.max_iterations {
             let dx = twist_error(&pose, target, e_rot);
@@ -178,7 +178,7 @@ impl Robot {
                 iterations_q.push(q);
             }
             pose = self.tcp_pose(&q);
-            (e_pos, e_rot) = errors(&pose, target);
+            (e_pos, e_rot) = pose_error(&pose, target);
         }
         Ok(IkSolution {
             q,
@@ -205,10 +205,6 @@ fn step(j: &nalgebra::Matrix6<f64>, dx: &Vector6<f64>, inverse: Inverse) -> Vect
 fn whole_turn_into(joint: &crate::Joint, q_rad: f64) -> Option<f64> {
     let tau = std::f64::consts::TAU;
     [q_rad - tau, q_rad + tau].into_iter().find(|&v| joint.within_limits(v))
-}
-
-fn errors(current: &Pose, target: &Pose) -> (f64, f64) {
-    ((target.position_mm - current.position_mm).norm(), rotation_angle(&current.rotation, &target.rotation))
 }
 
 /// `[p* − p; ω]` with `ω` along the small-rotation error vector and as long as the angle.

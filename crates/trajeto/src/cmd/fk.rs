@@ -69,7 +69,7 @@ pub fn run(args: FkArgs) -> Result<Outcome> {
             let q_deg = if line.starts_with('{') {
                 serde_json::from_str::<FkLine>(line).map_err(|e| miette!("stdin line {n}: {e}"))?.q_deg
             } else {
-                input::numbers(line, n)?
+                input::numbers(line).map_err(|e| miette!("stdin line {n}: {e}"))?
             };
             let q = input::joints(&robot, &q_deg, args.strict, &format!("stdin line {n}"))?;
             write_one(&robot, &q, &args, &mut out)

@@ -145,7 +145,7 @@ fn parse_line(
     strict: bool,
 ) -> Result<(Pose, JointVector), String> {
     if !line.starts_with('{') {
-        let v = input::numbers(line, 0).map_err(|e| e.to_string())?;
+        let v = input::numbers(line)?;
         return Ok((pose_from_numbers(&v)?, *default_seed));
     }
     let l: IkLine = serde_json::from_str(line).map_err(|e| e.to_string())?;

@@ -76,8 +76,7 @@ pub struct CollideArgs {
 
 /// A cell file, or a single definition file as a cell of one obstacle.
 fn load_scene(path: &Path) -> Result<Cell> {
-    let is_def = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("def"));
-    if !is_def {
+    if !is_def(path) {
         return Cell::load(path).into_diagnostic();
     }
     let object = read_def(path).into_diagnostic()?;
