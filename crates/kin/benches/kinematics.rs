@@ -32,7 +32,7 @@ const SEED_OFFSET_DEG: f64 = 20.0;
 const ROBOTS: [&str; 2] = ["manutec-r3", "kraft"];
 
 fn random_q(robot: &Robot, rng: &mut ChaCha8Rng) -> JointVector {
-    std::array::from_fn(|i| rng.random_range(robot.joints[i].min_rad..=robot.joints[i].max_rad))
+    std::array::from_fn(|i| rng.random_range(robot.joints()[i].min_rad..=robot.joints()[i].max_rad))
 }
 
 fn configurations(robot: &Robot, seed: u64, n: usize) -> Vec<JointVector> {

@@ -4,20 +4,17 @@
 
 use nalgebra::{Matrix3, Matrix6, Vector3};
 
-use crate::dh::{ChainFrame, dh_transform};
+use crate::chain::{Convention, dh_transform};
 use crate::{DOF, JointVector, Pose, Robot};
 
 impl Robot {
     /// The Jacobian in the world frame (the base frame of the cell): column i is
-    /// `[z_{i-1} × (p_tcp − o_{i-1}); z_{i-1}]`. Allocation-free.
+    /// `[z_i × (p_tcp − o_i); z_i]` with `z_i` joint i's axis and `o_i` a point on it.
+    /// Allocation-free.
     pub fn jacobian(&self, q: &JointVector) -> Matrix6<f64> {
-        let mut frame = ChainFrame::new(&self.base);
         let mut axes = [(Vector3::zeros(), Vector3::zeros()); DOF];
-        for (k, (joint, &qi)) in self.joints.iter().zip(q).enumerate() {
-            axes[k] = (frame.z, frame.p);
-            frame.advance(&joint.dh, qi);
-        }
-        let tcp = frame.transform_point(&self.tool.position_mm);
+        let flange = self.chain.walk(&self.mounting.base, q, |k, axis, _| axes[k] = (axis.z, axis.p));
+        let tcp = flange.transform_point(&self.mounting.tool.position_mm);
         let mut j = Matrix6::zeros();
         for (k, (z, o)) in axes.iter().enumerate() {
             j.fixed_view_mut::<3, 1>(0, k).copy_from(&z.cross(&(tcp - o)));
@@ -26,14 +23,18 @@ impl Robot {
         j
     }
 
-    /// The Jacobian in the tool frame by Paul's method (Annex II, eq. II.20): with
-    /// `U_i = A_i·…·A_6·tool`, column i is
-    /// `[p_x n_y − p_y n_x, p_x s_y − p_y s_x, p_x a_y − p_y a_x, n_z, s_z, a_z]` of `U_i`.
+    /// The Jacobian in the tool frame. For a standard DH chain by Paul's method (Annex II,
+    /// eq. II.20): with `U_i = A_i·…·A_6·tool`, column i is
+    /// `[p_x n_y − p_y n_x, p_x s_y − p_y s_x, p_x a_y − p_y a_x, n_z, s_z, a_z]` of `U_i`;
+    /// for other chains, the world Jacobian turned into the tool frame.
     pub fn jacobian_tool(&self, q: &JointVector) -> Matrix6<f64> {
-        let mut u = self.tool;
+        if self.chain.convention != Convention::Standard {
+            return twist_to_frame(&self.tcp_pose(q).rotation) * self.jacobian(q);
+        }
+        let mut u = self.mounting.tool;
         let mut j = Matrix6::zeros();
         for k in (0..DOF).rev() {
-            u = dh_transform(&self.joints[k].dh, q[k]).compose(&u);
+            u = dh_transform(&self.chain.rows[k], q[k]).compose(&u);
             let (r, p) = (&u.rotation, &u.position_mm);
             for c in 0..3 {
                 // c = 0, 1, 2 picks n, s, a.
@@ -81,17 +82,30 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     fn random_q(robot: &Robot, rng: &mut ChaCha8Rng) -> JointVector {
-        std::array::from_fn(|i| rng.random_range(robot.joints[i].min_rad..=robot.joints[i].max_rad))
+        std::array::from_fn(|i| rng.random_range(robot.joints()[i].min_rad..=robot.joints()[i].max_rad))
+    }
+
+    /// The robots the tests below run on: the built-in ones, and the Manutec's table read
+    /// in Craig's convention (a different arm, but a valid one).
+    fn robots_under_test() -> Vec<Robot> {
+        let mut robots: Vec<Robot> = Robot::builtin_names().map(|n| Robot::builtin(n).unwrap()).collect();
+        let mut craig = Robot::builtin("manutec-r3").unwrap();
+        craig.chain.convention = Convention::Modified;
+        craig.name = "manutec-r3 read as modified DH".into();
+        robots.push(craig);
+        robots
     }
 
     /// Central differences of the TCP pose against the Jacobian's columns.
     #[test]
     fn jacobian_matches_finite_differences() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
-        for name in Robot::builtin_names() {
-            let mut robot = Robot::builtin(name).unwrap();
-            robot.tool = Pose::from_xyz_rpy(10.0, 20.0, 150.0, 5.0, 10.0, 15.0);
-            robot.base = Pose::from_xyz_rpy(0.0, 0.0, 100.0, 0.0, 0.0, 30.0);
+        for robot in robots_under_test() {
+            let name = robot.name().to_string();
+            let robot = robot.with_mounting(crate::Mounting {
+                tool: Pose::from_xyz_rpy(10.0, 20.0, 150.0, 5.0, 10.0, 15.0),
+                base: Pose::from_xyz_rpy(0.0, 0.0, 100.0, 0.0, 0.0, 30.0),
+            });
             for _ in 0..200 {
                 let q = random_q(&robot, &mut rng);
                 let j = robot.jacobian(&q);
@@ -115,9 +129,12 @@ mod tests {
     #[test]
     fn paul_tool_frame_jacobian_is_the_world_one_rotated() {
         let mut rng = ChaCha8Rng::seed_from_u64(8);
-        for name in Robot::builtin_names() {
-            let mut robot = Robot::builtin(name).unwrap();
-            robot.tool = Pose::from_xyz_rpy(0.0, 30.0, 120.0, 0.0, 20.0, 0.0);
+        for robot in robots_under_test() {
+            let name = robot.name().to_string();
+            let robot = robot.with_mounting(crate::Mounting {
+                tool: Pose::from_xyz_rpy(0.0, 30.0, 120.0, 0.0, 20.0, 0.0),
+                base: Pose::IDENTITY,
+            });
             for _ in 0..200 {
                 let q = random_q(&robot, &mut rng);
                 let world = robot.jacobian(&q);

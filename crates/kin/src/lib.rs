@@ -1,21 +1,25 @@
 #![doc = include_str!("../README.md")]
 
-mod dh;
+mod chain;
+mod description;
 mod error;
+mod fk;
 pub mod ik;
 mod jacobian;
 mod local_vectors;
+mod number;
 pub mod pinv;
 mod pose;
 mod robot;
-pub mod source;
 
-pub use dh::dh_transform;
-pub use error::KinError;
+pub use chain::{Chain, Convention, DhRow, dh_transform};
+pub use description::{BodyPartDescription, JointDescription, PointDescription, RobotDescription};
+pub use error::{Invalid, KinError, NoClosedForm};
 pub use ik::{AnalyticSolution, Configuration, Elbow, IkOptions, IkSolution, Inverse, LimitPolicy, Shoulder, Wrist};
 pub use jacobian::{pose_error, rotation_angle, rotation_error, twist_to_frame};
-pub use pose::{Pose, rpy_from_matrix, rpy_matrix};
-pub use robot::{BodyPart, BodyShape, DhRow, Joint, PointOfInterest, Robot};
+pub use number::{Number, PoseData, triple};
+pub use pose::{MAX_COORDINATE_MM, Pose, PoseProblem, ROTATION_TOLERANCE, rpy_from_matrix, rpy_matrix};
+pub use robot::{BodyPart, BodyShape, Joint, Mounting, PointOfInterest, Robot};
 
 /// Number of joints of the arms trajeto handles.
 pub const DOF: usize = 6;
@@ -35,5 +39,6 @@ mod tests {
         shareable::<crate::IkSolution>();
         shareable::<crate::AnalyticSolution>();
         shareable::<crate::KinError>();
+        shareable::<crate::RobotDescription>();
     }
 }

@@ -14,7 +14,7 @@ use crate::{DOF, JointVector, Pose, Robot};
 impl Robot {
     /// `MT(1)…MT(7)` of eq. 4.9.
     pub fn local_vector_rotations(&self, q: &JointVector) -> [Matrix3<f64>; DOF + 1] {
-        let mut mt = [self.base.rotation; DOF + 1];
+        let mut mt = [self.mounting.base.rotation; DOF + 1];
         for k in 0..DOF {
             let r = Rotation3::from_axis_angle(&Unit::new_unchecked(self.axes[k]), q[k]);
             mt[k + 1] = mt[k] * r.matrix();
@@ -27,7 +27,7 @@ impl Robot {
         let mt = self.local_vector_rotations(q);
         let mut out: Vec<Vector3<f64>> = Vec::with_capacity(self.points.len());
         for p in &self.points {
-            let origin = p.parent.map_or(self.base.position_mm, |i| out[i]);
+            let origin = p.parent.map_or(self.mounting.base.position_mm, |i| out[i]);
             out.push(origin + mt[p.frame - 1] * p.vector_mm);
         }
         out
@@ -38,7 +38,7 @@ impl Robot {
     pub fn local_vector_flange_pose(&self, q: &JointVector) -> Pose {
         let mt = self.local_vector_rotations(q);
         let points = self.points_of_interest(q);
-        let end = points.last().copied().unwrap_or(self.base.position_mm);
+        let end = points.last().copied().unwrap_or(self.mounting.base.position_mm);
         Pose::from_parts(mt[DOF] * self.zero_flange_rotation(), end)
     }
 }
@@ -55,11 +55,13 @@ mod tests {
     fn local_vectors_agree_with_dh_on_random_configurations() {
         let mut rng = ChaCha8Rng::seed_from_u64(42);
         for name in Robot::builtin_names() {
-            let mut robot = Robot::builtin(name).unwrap();
-            robot.base = Pose::from_xyz_rpy(12.0, -30.0, 5.0, 1.5, -2.0, 3.0);
+            let robot = Robot::builtin(name).unwrap().with_mounting(crate::Mounting {
+                base: Pose::from_xyz_rpy(12.0, -30.0, 5.0, 1.5, -2.0, 3.0),
+                tool: Pose::IDENTITY,
+            });
             for _ in 0..2000 {
-                let q: JointVector =
-                    std::array::from_fn(|i| rng.random_range(robot.joints[i].min_rad..=robot.joints[i].max_rad));
+                let joints = robot.joints();
+                let q: JointVector = std::array::from_fn(|i| rng.random_range(joints[i].min_rad..=joints[i].max_rad));
                 let dh = robot.flange_pose(&q);
                 let lv = robot.local_vector_flange_pose(&q);
                 assert!((dh.position_mm - lv.position_mm).norm() < 1e-9, "{name} {q:?}");

@@ -52,11 +52,19 @@ pub fn greville<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>) -> SMatr
 /// Convergence threshold of the SVD, relative to the largest entry.
 const SVD_EPSILON: f64 = 1e-13;
 
+/// Most sweeps the SVD may take, so that no call runs unbounded inside a control cycle (a
+/// 6×6 Jacobian converges in a few dozen).
+pub const SVD_MAX_ITERATIONS: usize = 500;
+
 /// Damped least-squares inverse by SVD: `V · diag(σ / (σ² + λ²)) · Uᵀ`. With `λ = 0` it is the
 /// Moore–Penrose pseudoinverse (singular values below 1e-12·σ_max dropped); with `λ > 0` it
 /// trades accuracy for bounded joint steps near singularities. `λ` has the units of the
-/// matrix entries (mm for a Jacobian's translation rows).
-pub fn damped_least_squares<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>, lambda: f64) -> SMatrix<f64, C, R>
+/// matrix entries (mm for a Jacobian's translation rows). `None` when the SVD does not
+/// converge within [`SVD_MAX_ITERATIONS`].
+pub fn damped_least_squares<const R: usize, const C: usize>(
+    a: &SMatrix<f64, R, C>,
+    lambda: f64,
+) -> Option<SMatrix<f64, C, R>>
 where
     Const<R>: DimMin<Const<C>>,
     DefaultAllocator: Allocator<<Const<R> as DimMin<Const<C>>>::Output>
@@ -69,12 +77,8 @@ where
     // rank-deficient matrices with U·Σ·Vᵀ far from A (dimforge/nalgebra#1172); a threshold
     // scaled to the entries converges correctly (regression test below).
     let eps = SVD_EPSILON * a.abs().max().max(1.0);
-    let Some(svd) = nalgebra::SVD::try_new(*a, true, true, eps, 0) else {
-        return SMatrix::zeros();
-    };
-    let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
-        return SMatrix::zeros();
-    };
+    let svd = nalgebra::SVD::try_new(*a, true, true, eps, SVD_MAX_ITERATIONS)?;
+    let (u, v_t) = (svd.u?, svd.v_t?);
     let sigma = svd.singular_values;
     let cutoff = 1e-12 * sigma.max();
     let mut out = SMatrix::<f64, C, R>::zeros();
@@ -90,7 +94,7 @@ where
             out += v_t.row(i).transpose() * u.column(i).transpose() * w;
         }
     }
-    out
+    Some(out)
 }
 
 #[cfg(test)]
@@ -134,7 +138,7 @@ mod tests {
         #[test]
         fn greville_agrees_with_svd(entries in proptest::collection::vec(-10.0f64..10.0, 72), rank in 1usize..=6) {
             let a = matrix_of_rank(&entries, rank);
-            let (g, s) = (greville(&a), damped_least_squares(&a, 0.0));
+            let (g, s) = (greville(&a), damped_least_squares(&a, 0.0).unwrap());
             prop_assume!(s.abs().max() < 1e6); // ill-conditioned draws make both blow up differently
             prop_assert!((g - s).abs().max() < 1e-5 * s.abs().max().max(1.0));
         }
@@ -142,7 +146,7 @@ mod tests {
         #[test]
         fn svd_inverse_satisfies_moore_penrose(entries in proptest::collection::vec(-10.0f64..10.0, 72), rank in 0usize..=6) {
             let a = matrix_of_rank(&entries, rank);
-            let p = damped_least_squares(&a, 0.0);
+            let p = damped_least_squares(&a, 0.0).unwrap();
             prop_assume!(p.abs().max() < 1e6);
             assert_moore_penrose(&a, &p);
         }
@@ -162,7 +166,7 @@ mod tests {
         let j = robot.jacobian(&[0.0; 6]);
         assert_eq!(j.rank(1e-9), 5);
         assert_moore_penrose(&j, &greville(&j));
-        assert_moore_penrose(&j, &damped_least_squares(&j, 0.0));
+        assert_moore_penrose(&j, &damped_least_squares(&j, 0.0).unwrap());
     }
 
     /// nalgebra#1172: with its default threshold this rank-2 matrix decomposes with
@@ -182,7 +186,7 @@ mod tests {
             [0.8237308714069035, -3.825810863840294, 5.050625284965568, 2.6007436371640957, 0.0, -6.346379656147507],
         ];
         let a = Matrix6::from_fn(|i, j| l[i][0] * r[0][j] + l[i][1] * r[1][j]);
-        let p = damped_least_squares(&a, 0.0);
+        let p = damped_least_squares(&a, 0.0).unwrap();
         assert_moore_penrose(&a, &p);
         assert!((p - greville(&a)).abs().max() < 1e-9);
     }
@@ -196,7 +200,7 @@ mod tests {
     fn damping_bounds_the_inverse() {
         let robot = crate::Robot::builtin("manutec-r3").unwrap();
         let j = robot.jacobian(&[0.0, 0.0, 0.0, 0.0, 1e-7, 0.0]);
-        let damped = damped_least_squares(&j, 1.0);
+        let damped = damped_least_squares(&j, 1.0).unwrap();
         assert!(damped.abs().max() < 10.0);
     }
 }

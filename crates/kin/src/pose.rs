@@ -5,6 +5,33 @@
 //! `x y z ψ θ φ` in mm and degrees.
 
 use nalgebra::{Matrix3, Matrix4, Vector3};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+use crate::KinError;
+
+/// Largest coordinate a pose given by a user may have, mm: a kilometre is beyond any cell,
+/// and far below where the arithmetic loses its millimetres.
+pub const MAX_COORDINATE_MM: f64 = 1e6;
+
+/// Largest departure of a given rotation block from orthonormality (`‖RᵀR − I‖`, entrywise)
+/// that is accepted as a rounded rotation.
+pub const ROTATION_TOLERANCE: f64 = 1e-6;
+
+/// Why six numbers or a matrix are not a pose.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PoseProblem {
+    #[error("a value is not a finite number")]
+    NotFinite,
+    #[error("a coordinate is {value_mm} mm, beyond ±{MAX_COORDINATE_MM} mm")]
+    TooFar { value_mm: f64 },
+    #[error("the rotation block is not orthonormal (RᵀR differs from I by {deviation:.3e})")]
+    NotOrthonormal { deviation: f64 },
+    #[error("the rotation block is a reflection (determinant {determinant:.6}), not a rotation")]
+    Reflection { determinant: f64 },
+    #[error("the bottom row is not [0, 0, 0, 1]")]
+    BottomRow,
+}
 
 /// A placement in space: a rotation and a position in mm.
 ///
@@ -12,6 +39,9 @@ use nalgebra::{Matrix3, Matrix4, Vector3};
 /// interpolation (eq. 5.2), whose intermediate matrices are not orthonormal, can still be
 /// used as an inverse-kinematics target. Every constructor here except
 /// [`Pose::from_parts`] yields a proper rotation.
+///
+/// In files and JSON a pose is the six numbers `[x, y, z, ψ, θ, φ]` (mm, deg), as users type
+/// it; reading one checks that they are finite and within [`MAX_COORDINATE_MM`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pose {
     /// Columns are the frame's `n`, `s`, `a` axes in the parent frame.
@@ -56,9 +86,43 @@ impl Pose {
         Self::from_xyz_rpy(v[0], v[1], v[2], v[3], v[4], v[5])
     }
 
-    /// A pose from a homogeneous 4×4 matrix; the bottom row is ignored.
-    pub fn from_matrix4(m: &Matrix4<f64>) -> Self {
-        Self::from_parts(m.fixed_view::<3, 3>(0, 0).into_owned(), m.fixed_view::<3, 1>(0, 3).into_owned())
+    /// A pose from `[x, y, z, ψ, θ, φ]` given by a user: finite, and within
+    /// ±[`MAX_COORDINATE_MM`].
+    pub fn try_from_array(v: [f64; 6]) -> Result<Self, PoseProblem> {
+        if v.iter().any(|x| !x.is_finite()) {
+            return Err(PoseProblem::NotFinite);
+        }
+        if let Some(&value_mm) = v[..3].iter().find(|x| x.abs() > MAX_COORDINATE_MM) {
+            return Err(PoseProblem::TooFar { value_mm });
+        }
+        Ok(Self::from_array(v))
+    }
+
+    /// A pose from a homogeneous 4×4 matrix given by a user: its rotation block must be a
+    /// rotation (orthonormal within [`ROTATION_TOLERANCE`], determinant +1), its bottom row
+    /// `[0, 0, 0, 1]`, its position within ±[`MAX_COORDINATE_MM`].
+    pub fn try_from_matrix4(m: &Matrix4<f64>) -> Result<Self, PoseProblem> {
+        if m.iter().any(|v| !v.is_finite()) {
+            return Err(PoseProblem::NotFinite);
+        }
+        let bottom = [m[(3, 0)], m[(3, 1)], m[(3, 2)], m[(3, 3)]];
+        if bottom.iter().zip([0.0, 0.0, 0.0, 1.0]).any(|(a, b)| (a - b).abs() > ROTATION_TOLERANCE) {
+            return Err(PoseProblem::BottomRow);
+        }
+        let rotation: Matrix3<f64> = m.fixed_view::<3, 3>(0, 0).into_owned();
+        let deviation = (rotation.transpose() * rotation - Matrix3::identity()).abs().max();
+        if deviation > ROTATION_TOLERANCE {
+            return Err(PoseProblem::NotOrthonormal { deviation });
+        }
+        let determinant = rotation.determinant();
+        if determinant < 0.0 {
+            return Err(PoseProblem::Reflection { determinant });
+        }
+        let position: Vector3<f64> = m.fixed_view::<3, 1>(0, 3).into_owned();
+        if let Some(&value_mm) = position.iter().find(|x| x.abs() > MAX_COORDINATE_MM) {
+            return Err(PoseProblem::TooFar { value_mm });
+        }
+        Ok(Self::from_parts(rotation, position))
     }
 
     /// The homogeneous 4×4 matrix `[R p; 0 0 0 1]`.
@@ -105,6 +169,25 @@ impl Pose {
     /// True when every entry is finite.
     pub fn is_finite(&self) -> bool {
         self.rotation.iter().chain(self.position_mm.iter()).all(|v| v.is_finite())
+    }
+}
+
+impl Serialize for Pose {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        self.to_array().serialize(serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for Pose {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let v = <[f64; 6]>::deserialize(deserializer)?;
+        Pose::try_from_array(v).map_err(|p| serde::de::Error::custom(format!("not a pose [x, y, z, ψ, θ, φ]: {p}")))
+    }
+}
+
+impl From<PoseProblem> for KinError {
+    fn from(problem: PoseProblem) -> Self {
+        KinError::NotAPose { problem }
     }
 }
 
@@ -188,6 +271,34 @@ mod tests {
         let i = a.compose(&a.inverse());
         assert!(close(&i.rotation, &Matrix3::identity(), 1e-14));
         assert!(i.position_mm.norm() < 1e-12);
+    }
+
+    #[test]
+    fn user_matrices_must_be_poses() {
+        let good = Pose::from_xyz_rpy(100.0, 200.0, 300.0, 10.0, 20.0, 30.0).to_matrix4();
+        assert!(Pose::try_from_matrix4(&good).is_ok());
+        let mut scaled = good;
+        scaled.fixed_view_mut::<3, 3>(0, 0).scale_mut(2.0);
+        assert!(matches!(Pose::try_from_matrix4(&scaled), Err(PoseProblem::NotOrthonormal { .. })));
+        let ones = Matrix4::from_element(1.0);
+        assert!(matches!(Pose::try_from_matrix4(&ones), Err(PoseProblem::BottomRow)));
+        let mut reflected = good;
+        reflected.fixed_view_mut::<3, 1>(0, 0).neg_mut();
+        assert!(matches!(Pose::try_from_matrix4(&reflected), Err(PoseProblem::Reflection { .. })));
+        let mut bottom = good;
+        bottom.row_mut(3).fill(5.0);
+        assert!(matches!(Pose::try_from_matrix4(&bottom), Err(PoseProblem::BottomRow)));
+        assert!(matches!(Pose::try_from_array([0.0, -1e308, 0.0, 0.0, 0.0, 0.0]), Err(PoseProblem::TooFar { .. })));
+    }
+
+    #[test]
+    fn serde_is_the_six_numbers() {
+        let pose = Pose::from_xyz_rpy(1.0, 2.0, 3.0, 0.0, 90.0, 0.0);
+        let json = serde_json::to_string(&pose).unwrap();
+        assert_eq!(json, "[1.0,2.0,3.0,0.0,90.0,0.0]");
+        let back: Pose = serde_json::from_str(&json).unwrap();
+        assert!((back.rotation - pose.rotation).abs().max() < 1e-15);
+        assert!(serde_json::from_str::<Pose>("[1e9,0,0,0,0,0]").is_err());
     }
 
     proptest! {

@@ -1,55 +1,27 @@
-//! Robot descriptions: DH rows, joint limits, base and tool, the local-vector points of
-//! interest and the link shapes, loaded from TOML (`robots/*.toml`).
+//! A robot arm: six revolute joints over one kinematic chain, its points of interest and
+//! body, and where it is mounted.
+//!
+//! A [`Robot`] is valid by construction: it is built from a [`RobotDescription`] and edited
+//! only through setters that check their values and keep its cached data right, so a control
+//! loop that calibrates the DH rows at run time cannot leave it inconsistent. Its [`Mounting`]
+//! (base and tool) is kept apart from the arm's model: a cell sets it, and setting it touches
+//! nothing else.
 
 use std::path::Path;
 
 use nalgebra::{Matrix3, Vector3};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
+use trajeto_io::{Disk, Source, TEXT_FILE_LIMIT, decode_utf8, toml_problem};
 
-use crate::source::toml_error_position;
-use crate::{DOF, JointVector, KinError, Pose};
+use crate::chain::{Chain, DhRow};
+use crate::description::RobotDescription;
+use crate::{DOF, Invalid, JointVector, KinError, Pose};
 
-/// One row of the standard Denavit-Hartenberg table (Annex I.1):
-/// `A_i = rotz(θ_i + offset) · transz(d) · transx(a) · rotx(α)`.
-///
-/// The sine and cosine of α are kept with it so that forward kinematics computes only the
-/// joint angles' trigonometry; fields are read through accessors to keep them in step.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DhRow {
-    d_mm: f64,
-    a_mm: f64,
-    alpha_rad: f64,
-    theta_offset_rad: f64,
-    pub(crate) sin_alpha: f64,
-    pub(crate) cos_alpha: f64,
-}
-
-impl DhRow {
-    pub fn new(d_mm: f64, a_mm: f64, alpha_rad: f64, theta_offset_rad: f64) -> Self {
-        let (sin_alpha, cos_alpha) = alpha_rad.sin_cos();
-        // Exact zeros for the multiples of 90° that DH tables are made of.
-        let snap = |v: f64| if v.abs() < 1e-15 { 0.0 } else { v };
-        Self { d_mm, a_mm, alpha_rad, theta_offset_rad, sin_alpha: snap(sin_alpha), cos_alpha: snap(cos_alpha) }
-    }
-    pub fn d_mm(&self) -> f64 {
-        self.d_mm
-    }
-    pub fn a_mm(&self) -> f64 {
-        self.a_mm
-    }
-    pub fn alpha_rad(&self) -> f64 {
-        self.alpha_rad
-    }
-    pub fn theta_offset_rad(&self) -> f64 {
-        self.theta_offset_rad
-    }
-}
-
-/// A revolute joint: its DH row, limits and speed.
+/// One revolute joint: its name, limits and speed. Its geometry is its row of the
+/// [`Chain`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Joint {
     pub name: String,
-    pub dh: DhRow,
     pub min_rad: f64,
     pub max_rad: f64,
     /// Top speed, rad/s.
@@ -63,6 +35,16 @@ impl Joint {
     pub fn within_limits(&self, q_rad: f64) -> bool {
         q_rad >= self.min_rad && q_rad <= self.max_rad
     }
+}
+
+/// Where an arm stands and what it holds.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mounting {
+    /// World from robot base: the thesis's base correction (`Rta`, and `Rta·Vta` as position).
+    pub base: Pose,
+    /// Flange (the last frame of the chain) to tool centre point.
+    pub tool: Pose,
 }
 
 /// A point of interest of the local-vector model (§4.2.2): `O(j) = O(parent) + MT(frame)·V_j`.
@@ -79,7 +61,7 @@ pub struct PointOfInterest {
 }
 
 /// The shape of one part of the robot's body, in the frame it is attached to.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase", deny_unknown_fields)]
 pub enum BodyShape {
     /// Centred on the part's origin.
@@ -90,12 +72,12 @@ pub enum BodyShape {
     Box { x_mm: f64, y_mm: f64, z_mm: f64 },
 }
 
-/// One solid of the robot's body, attached to a DH link frame.
+/// One solid of the robot's body, attached to a link frame.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BodyPart {
     /// The link name used in collision reports (`base`, `link1`, …); several parts may share it.
     pub link: String,
-    /// DH frame the part moves with: 0 is the base, `k` is frame `k` (after joint `k`).
+    /// Frame the part moves with: 0 is the base, `k` is frame `k` (after joint `k`).
     pub frame: usize,
     pub shape: BodyShape,
     /// Placement of the shape in that frame.
@@ -107,28 +89,27 @@ pub struct BodyPart {
     pub surface_mm: f64,
 }
 
-/// A 6-axis revolute manipulator.
-#[derive(Debug, Clone, PartialEq)]
+/// A 6-axis revolute manipulator. In JSON it is its [`RobotDescription`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "RobotDescription", into = "RobotDescription")]
 pub struct Robot {
-    pub name: String,
-    pub description: String,
-    pub joints: Vec<Joint>,
+    pub(crate) name: String,
+    pub(crate) description: String,
+    pub(crate) joints: [Joint; DOF],
+    pub(crate) chain: Chain,
     /// Home configuration, rad.
-    pub home: JointVector,
-    /// World from robot base: the thesis's base correction (`Rta`, and `Rta·Vta` as position).
-    pub base: Pose,
-    /// Flange (DH frame 6) to tool centre point.
-    pub tool: Pose,
+    pub(crate) home: JointVector,
+    pub(crate) mounting: Mounting,
     /// Axis of each joint at the zero configuration, in the base frame (local-vector model).
-    pub axes: [Vector3<f64>; DOF],
+    pub(crate) axes: [Vector3<f64>; DOF],
     /// Points of interest O0…, in the order they are computed.
-    pub points: Vec<PointOfInterest>,
-    /// Rotation of DH frame 6 (in the base frame) at the zero configuration; the
-    /// local-vector model's `MT(7)` is relative to it.
-    zero_flange_rotation: Matrix3<f64>,
-    pub body: Vec<BodyPart>,
+    pub(crate) points: Vec<PointOfInterest>,
+    pub(crate) body: Vec<BodyPart>,
     /// Link pairs that can never touch and are skipped by the self-collision test.
-    pub ignore_pairs: Vec<(String, String)>,
+    pub(crate) ignore_pairs: Vec<(String, String)>,
+    /// Rotation of the flange (in the base frame) at the zero configuration; the
+    /// local-vector model's `MT(7)` is relative to it. A cache of `chain`.
+    pub(crate) zero_flange_rotation: Matrix3<f64>,
 }
 
 const BUILTIN: [(&str, &str); 2] = [
@@ -142,42 +123,166 @@ impl Robot {
         BUILTIN.iter().map(|(n, _)| *n)
     }
 
+    /// True when `name` is a built-in robot's name (in any case).
+    pub fn is_builtin(name: &str) -> bool {
+        Self::builtin_names().any(|n| n.eq_ignore_ascii_case(name))
+    }
+
+    /// True when `name` is to be read as a file's path rather than a built-in's name: it is
+    /// not a built-in name and has a directory separator or an extension in it.
+    pub fn names_a_file(name: &str) -> bool {
+        !Self::is_builtin(name) && name.contains(['/', '\\', '.'])
+    }
+
     /// A robot embedded in the binary: `manutec-r3` or `kraft`.
     pub fn builtin(name: &str) -> Result<Robot, KinError> {
-        let (_, text) =
-            BUILTIN.iter().find(|(n, _)| n.eq_ignore_ascii_case(name)).ok_or_else(|| KinError::UnknownRobot {
-                name: name.to_string(),
-                known: Self::builtin_names().collect::<Vec<_>>().join(", "),
-            })?;
+        let (_, text) = BUILTIN
+            .iter()
+            .find(|(n, _)| n.eq_ignore_ascii_case(name))
+            .ok_or_else(|| KinError::UnknownRobot { name: name.to_string(), known: Self::builtin_names().collect() })?;
         Self::from_toml_str(text, &format!("<builtin {name}>"))
     }
 
-    /// A robot from a description file.
-    pub fn from_file(path: impl AsRef<Path>) -> Result<Robot, KinError> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| KinError::Io { file: path.display().to_string(), reason: e.to_string() })?;
-        Self::from_toml_str(&text, &path.display().to_string())
+    /// A built-in name, or else a description file on disk.
+    pub fn load(name_or_path: &str) -> Result<Robot, KinError> {
+        Self::load_from(&Disk::unbounded(), name_or_path)
     }
 
-    /// A built-in name, or else a path to a description file.
-    pub fn load(name_or_path: &str) -> Result<Robot, KinError> {
-        if Self::builtin_names().any(|n| n.eq_ignore_ascii_case(name_or_path)) {
+    /// A built-in name, or else a description file read through `source`.
+    pub fn load_from(source: &dyn Source, name_or_path: &str) -> Result<Robot, KinError> {
+        if Self::is_builtin(name_or_path) {
             return Self::builtin(name_or_path);
         }
-        if Path::new(name_or_path).exists() || name_or_path.ends_with(".toml") {
-            return Self::from_file(name_or_path);
+        let path = Path::new(name_or_path);
+        if !Self::names_a_file(name_or_path) && !source.is_file(path) {
+            // A bare word that is not a file: the user meant a built-in name.
+            return Self::builtin(name_or_path);
         }
-        Self::builtin(name_or_path)
+        let text = decode_utf8(source.read(path, TEXT_FILE_LIMIT)?, path)?;
+        Self::from_toml_str(&text, name_or_path)
     }
 
     /// Parses a description; `file` names it in error messages.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Robot, KinError> {
-        let raw: description::RobotFile = toml::from_str(text).map_err(|e| {
-            let (line, column) = toml_error_position(text, &e);
-            KinError::Description { file: file.to_string(), line, column, message: e.message().to_string() }
+        let description: RobotDescription = toml::from_str(text).map_err(|e| {
+            let (line, column, message) = toml_problem(text, &e);
+            KinError::Description { file: file.to_string(), line, column, message }
         })?;
-        raw.into_robot(file)
+        Self::from_description(description, file)
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// One line saying what the robot is.
+    pub fn description(&self) -> &str {
+        &self.description
+    }
+
+    pub fn joints(&self) -> &[Joint; DOF] {
+        &self.joints
+    }
+
+    pub fn chain(&self) -> &Chain {
+        &self.chain
+    }
+
+    /// Home configuration, rad.
+    pub fn home(&self) -> JointVector {
+        self.home
+    }
+
+    pub fn mounting(&self) -> &Mounting {
+        &self.mounting
+    }
+
+    /// Axis of each joint at the zero configuration, in the base frame (local-vector model).
+    pub fn axes(&self) -> &[Vector3<f64>; DOF] {
+        &self.axes
+    }
+
+    /// Points of interest O0…, in the order they are computed.
+    pub fn points(&self) -> &[PointOfInterest] {
+        &self.points
+    }
+
+    pub fn body(&self) -> &[BodyPart] {
+        &self.body
+    }
+
+    /// Link pairs that can never touch and are skipped by the self-collision test.
+    pub fn ignore_pairs(&self) -> &[(String, String)] {
+        &self.ignore_pairs
+    }
+
+    /// Rotation of the flange in the base frame at q = 0.
+    pub fn zero_flange_rotation(&self) -> &Matrix3<f64> {
+        &self.zero_flange_rotation
+    }
+
+    /// Sets where the robot stands and what it holds.
+    pub fn set_mounting(&mut self, mounting: Mounting) {
+        self.mounting = mounting;
+    }
+
+    pub fn with_mounting(mut self, mounting: Mounting) -> Self {
+        self.mounting = mounting;
+        self
+    }
+
+    /// Index of the joint called `name`.
+    pub fn joint_index(&self, name: &str) -> Result<usize, KinError> {
+        self.joints.iter().position(|j| j.name == name).ok_or_else(|| KinError::UnknownJoint {
+            robot: self.name.clone(),
+            name: name.to_string(),
+            valid: self.joints.iter().map(|j| j.name.clone()).collect(),
+        })
+    }
+
+    /// Sets joint `index`'s (0-based) limits, rad: finite, `min ≤ max`.
+    pub fn set_joint_limits(&mut self, index: usize, min_rad: f64, max_rad: f64) -> Result<(), KinError> {
+        let joint = self.joints.get(index).ok_or(KinError::NoJoint { index })?;
+        let invalid = |problem| KinError::Invalid { origin: format!("robot `{}`", self.name), problem };
+        if !(min_rad.is_finite() && max_rad.is_finite()) {
+            return Err(invalid(Invalid::JointNotFinite {
+                joint: index + 1,
+                name: joint.name.clone(),
+                field: "limits",
+            }));
+        }
+        if min_rad > max_rad {
+            return Err(invalid(Invalid::LimitsReversed {
+                joint: index + 1,
+                name: joint.name.clone(),
+                min_deg: min_rad.to_degrees(),
+                max_deg: max_rad.to_degrees(),
+            }));
+        }
+        let joint = &mut self.joints[index];
+        joint.min_rad = min_rad;
+        joint.max_rad = max_rad;
+        Ok(())
+    }
+
+    /// Replaces joint `index`'s (0-based) row of the chain, e.g. after a calibration; the
+    /// cached zero-configuration flange is recomputed.
+    pub fn set_dh_row(&mut self, index: usize, row: DhRow) -> Result<(), KinError> {
+        let joint = self.joints.get(index).ok_or(KinError::NoJoint { index })?;
+        if !row.is_finite() {
+            let name = joint.name.clone();
+            return Err(KinError::Invalid {
+                origin: format!("robot `{}`", self.name),
+                problem: Invalid::JointNotFinite { joint: index + 1, name, field: "DH row" },
+            });
+        }
+        self.chain.rows[index] = row;
+        self.refresh_caches();
+        Ok(())
+    }
+
+    pub(crate) fn refresh_caches(&mut self) {
+        self.zero_flange_rotation = self.base_from_flange(&[0.0; DOF]).rotation;
     }
 
     /// Checks the count and finiteness of `q_deg` and converts it to radians.
@@ -188,7 +293,7 @@ impl Robot {
         let mut q = [0.0; DOF];
         for (i, (&v, out)) in q_deg.iter().zip(q.iter_mut()).enumerate() {
             if !v.is_finite() {
-                return Err(KinError::NotFinite { what: format!("joint {}", i + 1), value: v });
+                return Err(KinError::JointNotFinite { joint: i + 1, value: v });
             }
             *out = v.to_radians();
         }
@@ -199,7 +304,7 @@ impl Robot {
     pub fn check_limits(&self, q: &JointVector) -> Result<(), KinError> {
         for (i, (j, &v)) in self.joints.iter().zip(q).enumerate() {
             if !v.is_finite() {
-                return Err(KinError::NotFinite { what: format!("joint {}", i + 1), value: v });
+                return Err(KinError::JointNotFinite { joint: i + 1, value: v });
             }
             if !j.within_limits(v) {
                 return Err(KinError::OutOfLimit {
@@ -224,201 +329,9 @@ impl Robot {
         clamped
     }
 
-    /// Rotation of DH frame 6 in the base frame at q = 0.
-    pub fn zero_flange_rotation(&self) -> &Matrix3<f64> {
-        &self.zero_flange_rotation
-    }
-
     /// Index of the point of interest with this name.
     pub fn point_index(&self, name: &str) -> Option<usize> {
         self.points.iter().position(|p| p.name == name)
-    }
-}
-
-/// The on-disk TOML format, converted into [`Robot`] after validation.
-mod description {
-    use super::*;
-
-    #[derive(Debug, Deserialize)]
-    #[serde(deny_unknown_fields)]
-    pub(super) struct RobotFile {
-        name: String,
-        #[serde(default)]
-        description: String,
-        home_deg: [f64; DOF],
-        /// `x y z ψ θ φ` (mm, deg).
-        #[serde(default)]
-        base: [f64; 6],
-        #[serde(default)]
-        tool: [f64; 6],
-        joint: Vec<JointEntry>,
-        point: Vec<PointEntry>,
-        #[serde(default)]
-        body: Vec<BodyEntry>,
-        #[serde(default)]
-        ignore_pairs: Vec<[String; 2]>,
-    }
-
-    #[derive(Debug, Deserialize)]
-    #[serde(deny_unknown_fields)]
-    struct JointEntry {
-        name: String,
-        d_mm: f64,
-        a_mm: f64,
-        alpha_deg: f64,
-        #[serde(default)]
-        theta_offset_deg: f64,
-        min_deg: f64,
-        max_deg: f64,
-        max_speed_deg_s: f64,
-        max_accel_deg_s2: f64,
-        /// Joint axis at the zero configuration in the base frame (local-vector model).
-        axis: [f64; 3],
-    }
-
-    #[derive(Debug, Deserialize)]
-    #[serde(deny_unknown_fields)]
-    struct PointEntry {
-        name: String,
-        /// Parent point name; absent for the first point (the base origin).
-        parent: Option<String>,
-        frame: usize,
-        vector_mm: [f64; 3],
-    }
-
-    #[derive(Debug, Deserialize)]
-    #[serde(deny_unknown_fields)]
-    struct BodyEntry {
-        link: String,
-        frame: usize,
-        shape: BodyShape,
-        #[serde(default)]
-        pose: [f64; 6],
-        #[serde(default)]
-        probe_points_mm: Vec<[f64; 3]>,
-        #[serde(default)]
-        surface_mm: f64,
-    }
-
-    impl RobotFile {
-        pub(super) fn into_robot(self, file: &str) -> Result<Robot, KinError> {
-            let invalid = |message: String| KinError::InvalidRobot { file: file.to_string(), message };
-            let mut numbers =
-                self.home_deg.iter().chain(&self.base).chain(&self.tool).copied().chain(self.joint.iter().flat_map(
-                    |j| [j.d_mm, j.a_mm, j.alpha_deg, j.theta_offset_deg, j.min_deg, j.max_deg, j.max_speed_deg_s],
-                ));
-            if numbers.any(|v| !v.is_finite()) {
-                return Err(invalid("every number must be finite".into()));
-            }
-            if self.joint.len() != DOF {
-                return Err(invalid(format!("expected {DOF} [[joint]] tables, found {}", self.joint.len())));
-            }
-            let mut axes = [Vector3::zeros(); DOF];
-            let mut joints = Vec::with_capacity(DOF);
-            for (i, j) in self.joint.into_iter().enumerate() {
-                if j.min_deg > j.max_deg {
-                    return Err(invalid(format!(
-                        "joint {} `{}`: min_deg {} > max_deg {}",
-                        i + 1,
-                        j.name,
-                        j.min_deg,
-                        j.max_deg
-                    )));
-                }
-                if j.max_speed_deg_s <= 0.0 || j.max_accel_deg_s2 <= 0.0 || !j.max_accel_deg_s2.is_finite() {
-                    return Err(invalid(format!(
-                        "joint {} `{}`: max speed and acceleration must be positive",
-                        i + 1,
-                        j.name
-                    )));
-                }
-                let axis = Vector3::from(j.axis);
-                if axis.iter().any(|v| !v.is_finite()) || axis.norm() < 1e-9 {
-                    return Err(invalid(format!("joint {} `{}`: axis must be a non-zero vector", i + 1, j.name)));
-                }
-                axes[i] = axis.normalize();
-                joints.push(Joint {
-                    name: j.name,
-                    dh: DhRow::new(j.d_mm, j.a_mm, j.alpha_deg.to_radians(), j.theta_offset_deg.to_radians()),
-                    min_rad: j.min_deg.to_radians(),
-                    max_rad: j.max_deg.to_radians(),
-                    max_speed_rad_s: j.max_speed_deg_s.to_radians(),
-                    max_accel_rad_s2: j.max_accel_deg_s2.to_radians(),
-                });
-            }
-            let mut points: Vec<PointOfInterest> = Vec::with_capacity(self.point.len());
-            for (i, p) in self.point.into_iter().enumerate() {
-                let parent = match (&p.parent, i) {
-                    (None, 0) => None,
-                    (None, _) => return Err(invalid(format!("point `{}` needs a parent", p.name))),
-                    (Some(name), _) => Some(points.iter().position(|q| &q.name == name).ok_or_else(|| {
-                        invalid(format!("point `{}`: parent `{name}` must be defined before it", p.name))
-                    })?),
-                };
-                if !(1..=DOF + 1).contains(&p.frame) {
-                    return Err(invalid(format!("point `{}`: frame {} is not in 1..={}", p.name, p.frame, DOF + 1)));
-                }
-                points.push(PointOfInterest {
-                    name: p.name,
-                    parent,
-                    frame: p.frame,
-                    vector_mm: Vector3::from(p.vector_mm),
-                });
-            }
-            if points.is_empty() {
-                return Err(invalid("at least one [[point]] (the base origin) is required".into()));
-            }
-            let mut body = Vec::with_capacity(self.body.len());
-            for b in self.body {
-                if b.frame > DOF {
-                    return Err(invalid(format!("body part of `{}`: frame {} is not in 0..={DOF}", b.link, b.frame)));
-                }
-                let dims = match b.shape {
-                    BodyShape::Sphere { radius_mm } => vec![radius_mm, b.surface_mm],
-                    BodyShape::Cylinder { radius_mm, height_mm } => vec![radius_mm, height_mm, b.surface_mm],
-                    BodyShape::Box { x_mm, y_mm, z_mm } => vec![x_mm, y_mm, z_mm, b.surface_mm],
-                };
-                let mut placed = b.pose.iter().chain(b.probe_points_mm.iter().flatten());
-                if dims.iter().any(|v| !v.is_finite() || *v < 0.0) || placed.any(|v| !v.is_finite()) {
-                    return Err(invalid(format!(
-                        "body part of `{}`: dimensions and surface_mm must be finite and non-negative, pose and \
-                         probe points finite",
-                        b.link
-                    )));
-                }
-                body.push(BodyPart {
-                    link: b.link,
-                    frame: b.frame,
-                    shape: b.shape,
-                    pose: Pose::from_array(b.pose),
-                    probe_points_mm: b.probe_points_mm.into_iter().map(Vector3::from).collect(),
-                    surface_mm: b.surface_mm,
-                });
-            }
-            let home = {
-                let mut h = [0.0; DOF];
-                for (o, d) in h.iter_mut().zip(self.home_deg) {
-                    *o = d.to_radians();
-                }
-                h
-            };
-            let mut robot = Robot {
-                name: self.name,
-                description: self.description,
-                joints,
-                home,
-                base: Pose::from_array(self.base),
-                tool: Pose::from_array(self.tool),
-                axes,
-                points,
-                zero_flange_rotation: Matrix3::identity(),
-                body,
-                ignore_pairs: self.ignore_pairs.into_iter().map(|[a, b]| (a, b)).collect(),
-            };
-            robot.zero_flange_rotation = robot.base_from_flange(&[0.0; DOF]).rotation;
-            robot.check_limits(&robot.home).map_err(|e| invalid(format!("home_deg: {e}")))?;
-            Ok(robot)
-        }
     }
 }
 
@@ -430,7 +343,7 @@ mod tests {
     fn builtins_load() {
         for name in Robot::builtin_names() {
             let r = Robot::builtin(name).unwrap();
-            assert_eq!(r.joints.len(), DOF);
+            assert_eq!(r.joints().len(), DOF);
         }
     }
 
@@ -438,6 +351,14 @@ mod tests {
     fn unknown_robot_names_the_known_ones() {
         let e = Robot::builtin("puma560").unwrap_err().to_string();
         assert!(e.contains("puma560") && e.contains("manutec-r3") && e.contains("kraft"), "{e}");
+        let e = Robot::load("puma560").unwrap_err();
+        assert!(matches!(e, KinError::UnknownRobot { .. }), "{e:?}");
+    }
+
+    #[test]
+    fn a_missing_file_is_not_found() {
+        let e = Robot::load("no/such/robot.toml").unwrap_err();
+        assert_eq!(e.kind(), trajeto_io::ErrorKind::NotFound, "{e:?}");
     }
 
     #[test]
@@ -462,5 +383,31 @@ mod tests {
         let q = r.joints_from_deg(&[0.0, 0.0, 0.0, 0.0, 121.0, 0.0]).unwrap();
         let e = r.check_limits(&q).unwrap_err();
         assert!(matches!(e, KinError::OutOfLimit { joint: 5, .. }), "{e:?}");
+    }
+
+    #[test]
+    fn setters_check_and_keep_the_caches_right() {
+        let mut r = Robot::builtin("manutec-r3").unwrap();
+        assert!(r.set_joint_limits(1, 1.0, -1.0).is_err());
+        assert!(r.set_joint_limits(1, f64::NAN, 1.0).is_err());
+        r.set_joint_limits(1, -1.0, 1.0).unwrap();
+        assert_eq!(r.joints()[1].min_rad, -1.0);
+        let row = r.chain().rows[5];
+        r.set_dh_row(5, DhRow::new(row.d_mm(), row.a_mm(), row.alpha_rad(), std::f64::consts::FRAC_PI_2)).unwrap();
+        assert!((r.zero_flange_rotation() - r.base_from_flange(&[0.0; DOF]).rotation).abs().max() < 1e-15);
+        assert!(r.set_dh_row(0, DhRow::new(f64::NAN, 0.0, 0.0, 0.0)).is_err());
+        assert!(matches!(r.set_joint_limits(6, 0.0, 1.0), Err(KinError::NoJoint { index: 6 })));
+        let e = r.joint_index("R9").unwrap_err().to_string();
+        assert!(e.contains("R9") && e.contains("R1, R2, R3, R4, R5, R6"), "{e}");
+    }
+
+    #[test]
+    fn json_is_the_description() {
+        let r = Robot::builtin("kraft").unwrap();
+        let json = serde_json::to_string(&r).unwrap();
+        let back: Robot = serde_json::from_str(&json).unwrap();
+        assert_eq!(back.name(), "kraft");
+        let q = [0.1, 1.0, -1.2, 0.3, 0.2, -0.4];
+        assert!((back.tcp_pose(&q).position_mm - r.tcp_pose(&q).position_mm).norm() < 1e-9);
     }
 }

@@ -27,7 +27,7 @@ fn run(name: &str, seed: u64) -> Outcome {
     let mut outcome = Outcome { converged: 0, iterations: Vec::with_capacity(TARGETS), failures: Vec::new() };
     for _ in 0..TARGETS {
         let q: JointVector =
-            std::array::from_fn(|i| rng.random_range(robot.joints[i].min_rad..=robot.joints[i].max_rad));
+            std::array::from_fn(|i| rng.random_range(robot.joints()[i].min_rad..=robot.joints()[i].max_rad));
         let mut start: JointVector = std::array::from_fn(|i| q[i] + rng.random_range(-offset..=offset));
         robot.clamp_to_limits(&mut start);
         let target = robot.tcp_pose(&q);

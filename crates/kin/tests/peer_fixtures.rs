@@ -48,10 +48,9 @@ fn load(text: &str) -> (Fixture, Robot) {
 /// The robot the fixture was made for is the one trajeto loads: same DH table and limits,
 /// identity base and tool (so `flange_pose` is the plain DH product).
 fn check_model(fixture: &Fixture, robot: &Robot) {
-    assert_eq!(robot.base, trajeto_kin::Pose::IDENTITY, "{}: base", fixture.robot);
-    assert_eq!(robot.tool, trajeto_kin::Pose::IDENTITY, "{}: tool", fixture.robot);
-    for (i, joint) in robot.joints.iter().enumerate() {
-        let dh = &joint.dh;
+    assert_eq!(robot.mounting().base, trajeto_kin::Pose::IDENTITY, "{}: base", fixture.robot);
+    assert_eq!(robot.mounting().tool, trajeto_kin::Pose::IDENTITY, "{}: tool", fixture.robot);
+    for (i, (joint, dh)) in robot.joints().iter().zip(&robot.chain().rows).enumerate() {
         assert_eq!(dh.d_mm(), fixture.d_mm[i], "{} joint {}: d", fixture.robot, i + 1);
         assert_eq!(dh.a_mm(), fixture.a_mm[i], "{} joint {}: a", fixture.robot, i + 1);
         assert!(

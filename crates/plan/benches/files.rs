@@ -5,7 +5,7 @@ use std::hint::black_box;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use trajeto_plan::trajectory::{Header, Trajectory};
+use trajeto_plan::trajectory::{Header, RefStyle, Trajectory};
 
 const POINTS: usize = 1_000_000;
 
@@ -30,7 +30,7 @@ fn files(c: &mut Criterion) {
     let dir = tempfile::tempdir().expect("temporary directory");
     let path = dir.path().join("million.ref");
     let copy = dir.path().join("copy.ref");
-    trajectory().write_ref(&path).expect("write the input");
+    trajectory().write_ref(&path, RefStyle::Legacy).expect("write the input");
     let bytes = std::fs::metadata(&path).expect("size").len();
 
     let mut group = c.benchmark_group("ref_1M_points");
@@ -39,9 +39,9 @@ fn files(c: &mut Criterion) {
     group.throughput(Throughput::Bytes(bytes));
     group.bench_function("read", |b| b.iter(|| black_box(Trajectory::read_ref(&path).expect("read"))));
     let loaded = Trajectory::read_ref(&path).expect("read");
-    group.bench_function("write", |b| b.iter(|| loaded.write_ref(&copy).expect("write")));
+    group.bench_function("write", |b| b.iter(|| loaded.write_ref(&copy, RefStyle::Legacy).expect("write")));
     group.bench_function("read_and_write", |b| {
-        b.iter(|| Trajectory::read_ref(&path).expect("read").write_ref(&copy).expect("write"))
+        b.iter(|| Trajectory::read_ref(&path).expect("read").write_ref(&copy, RefStyle::Legacy).expect("write"))
     });
     group.finish();
 }

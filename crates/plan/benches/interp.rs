@@ -26,7 +26,7 @@ fn via_points() -> Vec<[f64; 6]> {
 fn interp(c: &mut Criterion) {
     let via = via_points();
     let options = InterpOptions { speed: 10, full_speed_step_deg: 0.025 };
-    let points = interpolate(&via, &options).expect("interpolate").len();
+    let points = interpolate(&via, &options, &mut trajeto_plan::Job::unattended()).expect("interpolate").len();
     let mut group = c.benchmark_group("via_1500");
     // Reported as interpolated points per second.
     group.throughput(Throughput::Elements(points as u64));
@@ -34,7 +34,13 @@ fn interp(c: &mut Criterion) {
         [("triangular_a5", Filter::Triangular { a: 5 }), ("rectangular_a5", Filter::Rectangular { a: 5 })]
     {
         group.bench_function(name, |b| {
-            b.iter(|| filter(&interpolate(black_box(&via), &options).expect("interpolate"), window).expect("filter"))
+            b.iter(|| {
+                filter(
+                    &interpolate(black_box(&via), &options, &mut trajeto_plan::Job::unattended()).expect("interpolate"),
+                    window,
+                )
+                .expect("filter")
+            })
         });
     }
     group.finish();

@@ -6,7 +6,8 @@
 use std::path::PathBuf;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use trajeto_plan::{PlanOptions, Task, plan};
+use trajeto_io::Disk;
+use trajeto_plan::{Job, PlanOptions, Task, plan};
 
 fn task(name: &str) -> Task {
     Task::from_file(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/chapter8").join(name)).unwrap()
@@ -14,9 +15,9 @@ fn task(name: &str) -> Task {
 
 fn pin_insertion(c: &mut Criterion) {
     let task = task("pin_insertion.toml");
-    let robot = task.load_robot().unwrap();
+    let robot = task.load_robot_from(&Disk::unbounded(), "task").unwrap();
     c.bench_function("plan/pin_insertion_25_segments", |b| {
-        b.iter(|| plan(&robot, &task, &PlanOptions::default(), &mut |_, _| {}).unwrap())
+        b.iter(|| plan(&robot, &task, &PlanOptions::default(), &mut Job::unattended()).unwrap())
     });
 }
 
@@ -26,11 +27,11 @@ fn divisions(c: &mut Criterion) {
     for m in [30, 300, 3000] {
         let mut task = task("pin_insertion.toml");
         for s in &mut task.segments {
-            s.parameters.divisions = m;
+            s.divisions = Some(m);
         }
-        let robot = task.load_robot().unwrap();
+        let robot = task.load_robot_from(&Disk::unbounded(), "task").unwrap();
         group.bench_with_input(BenchmarkId::from_parameter(m), &m, |b, _| {
-            b.iter(|| plan(&robot, &task, &PlanOptions::default(), &mut |_, _| {}).unwrap())
+            b.iter(|| plan(&robot, &task, &PlanOptions::default(), &mut Job::unattended()).unwrap())
         });
     }
     group.finish();

@@ -1,30 +1,115 @@
-//! The errors of the planning crate.
+//! The error of the planning crate, and the problems it reports.
 
+use trajeto_io::{ErrorKind, FileError};
 use trajeto_kin::KinError;
+use trajeto_scene::SceneError;
 
-/// What can go wrong when reading or planning a task.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+use crate::interp::InterpError;
+use crate::job::Stop;
+use crate::path::PathProblem;
+use crate::timing::TimingError;
+use crate::trajectory::{EditError, TrajectoryFileError};
+
+/// What can go wrong when reading, planning, checking, editing or writing.
+#[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum PlanError {
-    #[error("cannot read {file}: {reason}")]
-    Io { file: String, reason: String },
+    #[error(transparent)]
+    File(#[from] FileError),
+
+    #[error(transparent)]
+    Robot(#[from] KinError),
+
+    #[error(transparent)]
+    Scene(#[from] SceneError),
 
     /// The task file is not valid TOML or does not fit the format.
     #[error("{file}:{line}:{column}: {message}")]
-    Task { file: String, line: usize, column: usize, message: String },
+    TaskSyntax { file: String, line: usize, column: usize, message: String },
 
     /// The task file is well formed but asks for something impossible.
-    #[error("{file}: {message}")]
-    InvalidTask { file: String, message: String },
+    #[error("{file}: {place}: {problem}")]
+    InvalidTask { file: String, place: Place, problem: TaskProblem },
 
-    /// A segment's path cannot be built.
-    #[error("segment {segment}: {reason}")]
-    Segment { segment: usize, reason: String },
+    /// The task's `[joint_limits]` do not fit its robot.
+    #[error("{file}: [joint_limits]")]
+    JointLimits { file: String, source: KinError },
 
-    /// A path's geometry is degenerate.
-    #[error("{reason}")]
-    BadPath { reason: String },
+    /// The task's start joints are outside the robot's limits.
+    #[error("start_deg")]
+    Start { source: KinError },
+
+    /// A segment's path cannot be built (1-based segment).
+    #[error("segment {segment}: {problem}")]
+    Segment { segment: usize, problem: PathProblem },
+
+    /// An option outside its range (see the options' `validate`).
+    #[error("{option}: {range}")]
+    BadOption { option: &'static str, range: &'static str },
+
+    /// A job was cancelled or reached a limit where nothing partial is of use.
+    #[error("stopped: {0}")]
+    Stopped(Stop),
 
     #[error(transparent)]
-    Kinematics(#[from] KinError),
+    TrajectoryFile(#[from] TrajectoryFileError),
+
+    #[error(transparent)]
+    Edit(#[from] EditError),
+
+    #[error(transparent)]
+    Interp(#[from] InterpError),
+
+    #[error(transparent)]
+    Timing(#[from] TimingError),
+}
+
+impl PlanError {
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            PlanError::File(e) => e.kind(),
+            PlanError::Robot(e) | PlanError::JointLimits { source: e, .. } | PlanError::Start { source: e } => e.kind(),
+            PlanError::Scene(e) => e.kind(),
+            PlanError::Edit(EditError::NoSuchPoint { .. }) => ErrorKind::NotFound,
+            PlanError::Stopped(_) => ErrorKind::Refused,
+            _ => ErrorKind::BadInput,
+        }
+    }
+}
+
+/// Where in a task a problem is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Place {
+    Parameters,
+    Start,
+    /// 1-based.
+    Segment(usize),
+    JointLimits,
+    Task,
+}
+
+impl std::fmt::Display for Place {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Place::Parameters => f.write_str("[parameters]"),
+            Place::Start => f.write_str("start_deg"),
+            Place::Segment(i) => write!(f, "segment {i}"),
+            Place::JointLimits => f.write_str("[joint_limits]"),
+            Place::Task => f.write_str("the task"),
+        }
+    }
+}
+
+/// Why a task asks for something impossible.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum TaskProblem {
+    #[error("the task has no [[segment]]")]
+    NoSegments,
+    #[error("`{field}` = {value} is out of range: {range}")]
+    OutOfRange { field: &'static str, value: f64, range: &'static str },
+    #[error("`{field}` holds a value that is not a finite number")]
+    NotFinite { field: &'static str },
+    #[error("`{joint}` needs finite [min, max] with min <= max")]
+    Limits { joint: String },
 }

@@ -16,12 +16,18 @@
 
 use std::time::{Duration, Instant};
 
-use trajeto_kin::{DOF, IkOptions, Inverse, JointVector, LimitPolicy, Pose, Robot};
+use nalgebra::Vector3;
+use serde::Serialize;
+use trajeto_kin::{Convention, DOF, IkOptions, Inverse, JointVector, LimitPolicy, Pose, Robot};
 
+use crate::job::{Job, Progress, Stop};
 use crate::orientation::OrientationPath;
 use crate::path::PositionPath;
-use crate::task::{Segment, Task};
+use crate::task::{Parameters, Task};
 use crate::{PlanError, Unreachable};
+
+/// Bytes a stored point takes: six joints.
+const BYTES_PER_POINT: usize = std::mem::size_of::<JointVector>();
 
 /// How the generator runs, beyond the task's own parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,6 +44,29 @@ pub struct PlanOptions {
     pub max_subdivision_depth: u32,
     /// Default Greville's pseudoinverse, as the thesis.
     pub inverse: Inverse,
+}
+
+impl PlanOptions {
+    /// Checks every field: positive deviation limits, at most 30 halvings, a non-negative
+    /// damping.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        if !positive(self.line_deviation_mm) {
+            return Err(PlanError::BadOption { option: "line deviation", range: "a positive number of mm" });
+        }
+        if !positive(self.curve_deviation_mm) {
+            return Err(PlanError::BadOption { option: "curve deviation", range: "a positive number of mm" });
+        }
+        if self.max_subdivision_depth > 30 {
+            return Err(PlanError::BadOption { option: "subdivision depth", range: "at most 30 halvings" });
+        }
+        if let Inverse::Damped { lambda } = self.inverse
+            && !(lambda.is_finite() && lambda >= 0.0)
+        {
+            return Err(PlanError::BadOption { option: "damping", range: "a non-negative number of mm" });
+        }
+        Ok(())
+    }
 }
 
 impl Default for PlanOptions {
@@ -97,6 +126,45 @@ pub struct Failure {
     pub orientation_error_deg: f64,
     /// Distance from where the arm stopped to the segment's target, mm.
     pub remaining_mm: f64,
+    /// Why the pose was not reached, as far as can be told.
+    pub cause: Cause,
+}
+
+/// Why an intermediate pose was not reached.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Cause {
+    /// The segment's target lies this far beyond the arm's reach (from its shoulder, with
+    /// every link stretched out).
+    BeyondReach { distance_mm: f64 },
+    /// These joints (1-based) were held at their limits: the pose needs them further.
+    JointLimits { joints: Vec<usize> },
+    /// The pose was missed by little more than the tolerance: the iteration converges slowly
+    /// there (near a singularity, typically). More iterations or a looser tolerance pass it.
+    NarrowMiss,
+    /// The arm is at or near a singularity, where it cannot move the tool in some direction.
+    Singularity,
+    /// None of the above: the iteration did not converge from where the arm was.
+    NotConverged,
+}
+
+impl std::fmt::Display for Cause {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Cause::BeyondReach { distance_mm } => {
+                write!(f, "the segment's target lies {distance_mm:.0} mm beyond the arm's reach")
+            }
+            Cause::JointLimits { joints } => {
+                let names: Vec<String> = joints.iter().map(|j| format!("J{j}")).collect();
+                write!(f, "joint limits are binding ({} held at a limit)", names.join(", "))
+            }
+            Cause::NarrowMiss => f.write_str(
+                "the pose was missed by little more than the tolerance: raise max_iterations or the tolerance",
+            ),
+            Cause::Singularity => f.write_str("the path passes near a singularity"),
+            Cause::NotConverged => f.write_str("the iteration did not converge from where the arm was"),
+        }
+    }
 }
 
 /// A planned task: the joint trajectory and what happened per segment.
@@ -107,57 +175,66 @@ pub struct Plan {
     pub segments: Vec<SegmentOutcome>,
     /// Set when a segment could not be completed; the trajectory then stops there.
     pub failure: Option<Failure>,
+    /// Set when the job was cancelled or reached a limit; the trajectory stops there.
+    pub stopped: Option<Stop>,
 }
 
 impl Plan {
+    /// True when every segment was planned.
     pub fn complete(&self) -> bool {
-        self.failure.is_none()
+        self.failure.is_none() && self.stopped.is_none()
     }
 }
 
-/// Plans `task` for `robot`. `progress(done, total)` is called after each intermediate pose,
-/// counting the task's nominal poses (the sum of its segments' divisions).
+/// Plans `task` for `robot` (with its limits and mounting as they should be: see
+/// [`Task::apply_joint_limits`]). `job` gets a [`Progress::Step`] after each intermediate
+/// pose, counting the task's nominal poses (the sum of its segments' divisions), and a
+/// [`Progress::Segment`] after each segment.
 ///
-/// Errors are for tasks that cannot be started (start joints outside the limits, a
-/// degenerate path); an unreachable pose ends planning early with [`Plan::failure`] set.
-pub fn plan(
-    robot: &Robot,
-    task: &Task,
-    options: &PlanOptions,
-    progress: &mut dyn FnMut(usize, usize),
-) -> Result<Plan, PlanError> {
+/// Errors are for tasks that cannot be started (bad parameters, start joints outside the
+/// limits, a degenerate path). An unreachable pose ends planning early with
+/// [`Plan::failure`] set; a cancel or a limit with [`Plan::stopped`] set.
+pub fn plan(robot: &Robot, task: &Task, options: &PlanOptions, job: &mut Job) -> Result<Plan, PlanError> {
+    task.validate("the task")?;
+    options.validate()?;
+    job.limits().validate()?;
     let start = robot.joints_from_deg(&task.start_deg)?;
-    robot.check_limits(&start)?;
+    robot.check_limits(&start).map_err(|source| PlanError::Start { source })?;
     let mut from = robot.tcp_pose(&start);
     let mut paths = Vec::with_capacity(task.segments.len());
     for (i, segment) in task.segments.iter().enumerate() {
-        let position = PositionPath::new(&segment.path, from.position_mm, segment.target.position_mm)
-            .map_err(|e| PlanError::Segment { segment: i + 1, reason: e.to_string() })?;
-        let orientation = OrientationPath::new(from.rotation, segment.target.rotation, segment.parameters.orientation);
-        paths.push((position, orientation));
-        from = segment.target;
+        let target = segment.target();
+        let position = PositionPath::new(&segment.path, from.position_mm, target.position_mm)
+            .map_err(|problem| PlanError::Segment { segment: i + 1, problem })?;
+        let parameters = segment.parameters(&task.parameters);
+        let orientation = OrientationPath::new(from.rotation, target.rotation, parameters.orientation);
+        paths.push(SegmentPath { position, orientation, parameters, target });
+        from = target;
     }
 
-    let total: usize = task.segments.iter().map(|s| s.parameters.divisions).sum();
+    let total = task.total_divisions();
     let mut done = 0;
     let mut generator = Generator { robot, options, points: vec![start], q: start };
     let mut segments = Vec::with_capacity(task.segments.len());
-    for (i, (segment, (position, orientation))) in task.segments.iter().zip(&paths).enumerate() {
+    let mut stopped = None;
+    for (i, (segment, path)) in task.segments.iter().zip(&paths).enumerate() {
         let started = Instant::now();
         let first_point = generator.points.len() + 1;
         let mut stats = SegmentStats::default();
-        let m = segment.parameters.divisions;
+        let m = path.parameters.divisions;
         let mut failure = None;
         for k in 1..=m {
             let interval = Interval { t_lo: (k - 1) as f64 / m as f64, t_hi: k as f64 / m as f64 };
-            let path = SegmentPath { position, orientation, segment };
-            if let Err(f) = generator.solve(&path, interval, 0, &mut stats) {
-                let remaining_mm = (segment.target.position_mm - robot.tcp_pose(&generator.q).position_mm).norm();
+            if let Err(f) = generator.solve(path, interval, 0, &mut stats) {
+                let remaining_mm = (path.target.position_mm - robot.tcp_pose(&generator.q).position_mm).norm();
                 failure = Some(Failure { segment: i + 1, remaining_mm, ..*f });
                 break;
             }
             done += 1;
-            progress(done, total);
+            if let Err(stop) = job.report(Progress::Step { done, total }, generator.points.len(), BYTES_PER_POINT) {
+                stopped = Some(stop);
+                break;
+            }
         }
         let reached = robot.tcp_pose(&generator.q);
         segments.push(SegmentOutcome {
@@ -166,9 +243,9 @@ pub fn plan(
             last_point: generator.points.len(),
             iterations: stats.iterations,
             targets: stats.targets,
-            converged: failure.is_none() && stats.final_reached,
-            target: segment.target,
-            target_xyz_rpy: segment.target_xyz_rpy,
+            converged: failure.is_none() && stopped.is_none() && stats.final_reached,
+            target: path.target,
+            target_xyz_rpy: segment.to,
             reached,
             final_q: generator.q,
             max_path_deviation_mm: stats.max_deviation_mm,
@@ -177,22 +254,26 @@ pub fn plan(
             worst_unreached_mm: stats.worst_unreached_mm,
             elapsed: started.elapsed(),
         });
-        if failure.is_some() {
-            return Ok(Plan { points: generator.points, segments, failure });
+        if failure.is_some() || stopped.is_some() {
+            return Ok(Plan { points: generator.points, segments, failure, stopped });
+        }
+        let progress = Progress::Segment { index: i + 1, points: generator.points.len() };
+        if let Err(stop) = job.report(progress, generator.points.len(), BYTES_PER_POINT) {
+            return Ok(Plan { points: generator.points, segments, failure: None, stopped: Some(stop) });
         }
     }
-    Ok(Plan { points: generator.points, segments, failure: None })
+    Ok(Plan { points: generator.points, segments, failure: None, stopped: None })
 }
 
-/// A segment's geometry and parameters, borrowed for one solve.
-#[derive(Clone, Copy)]
-struct SegmentPath<'a> {
-    position: &'a PositionPath,
-    orientation: &'a OrientationPath,
-    segment: &'a Segment,
+/// A segment's geometry and parameters.
+struct SegmentPath {
+    position: PositionPath,
+    orientation: OrientationPath,
+    parameters: Parameters,
+    target: Pose,
 }
 
-impl SegmentPath<'_> {
+impl SegmentPath {
     fn pose_at(&self, t: f64) -> Pose {
         Pose::from_parts(self.orientation.at(t), self.position.position_at(t))
     }
@@ -233,7 +314,7 @@ impl Generator<'_> {
         depth: u32,
         stats: &mut SegmentStats,
     ) -> Result<(), Box<Failure>> {
-        let params = &path.segment.parameters;
+        let params = &path.parameters;
         let target = path.pose_at(interval.t_hi);
         let ik = IkOptions {
             position_tolerance_mm: params.position_tolerance_mm,
@@ -246,7 +327,7 @@ impl Generator<'_> {
             max_step_deg: params.max_step_deg.is_finite().then_some(params.max_step_deg),
             record_iterations: true,
         };
-        let failure = |position_error_mm, orientation_error_deg| {
+        let failure = |position_error_mm, orientation_error_deg, cause| {
             Box::new(Failure {
                 segment: 0,
                 path_fraction: interval.t_hi,
@@ -254,9 +335,13 @@ impl Generator<'_> {
                 position_error_mm,
                 orientation_error_deg,
                 remaining_mm: f64::NAN,
+                cause,
             })
         };
-        let solution = self.robot.ik_numeric(&target, &self.q, &ik).map_err(|_| failure(f64::NAN, f64::NAN))?;
+        let solution = self
+            .robot
+            .ik_numeric(&target, &self.q, &ik)
+            .map_err(|_| failure(f64::NAN, f64::NAN, Cause::NotConverged))?;
         let limit_mm =
             if path.position.is_curved() { self.options.curve_deviation_mm } else { self.options.line_deviation_mm }
                 .max(params.position_tolerance_mm);
@@ -274,7 +359,8 @@ impl Generator<'_> {
         }
         if !solution.converged {
             if !keep_going {
-                return Err(failure(solution.position_error_mm, solution.orientation_error_deg));
+                let cause = diagnose(self.robot, &path.target, &solution, params);
+                return Err(failure(solution.position_error_mm, solution.orientation_error_deg, cause));
             }
             stats.unreached += 1;
             stats.worst_unreached_mm = stats.worst_unreached_mm.max(solution.position_error_mm);
@@ -296,6 +382,48 @@ impl Generator<'_> {
         self.q = solution.q;
         Ok(())
     }
+}
+
+/// Why `solution` did not reach its intermediate pose on the way to `segment_target`: the
+/// target beyond the reach, a joint against its limit, a narrow miss, a singularity, in that
+/// order of precedence.
+fn diagnose(robot: &Robot, segment_target: &Pose, solution: &trajeto_kin::IkSolution, params: &Parameters) -> Cause {
+    if let Some(distance_mm) = beyond_reach_mm(robot, segment_target) {
+        return Cause::BeyondReach { distance_mm };
+    }
+    let held: Vec<usize> = (0..DOF).filter(|&j| solution.limited[j]).map(|j| j + 1).collect();
+    if !held.is_empty() {
+        return Cause::JointLimits { joints: held };
+    }
+    if solution.position_error_mm <= 10.0 * params.position_tolerance_mm
+        && solution.orientation_error_deg <= 10.0 * params.orientation_tolerance_deg
+    {
+        return Cause::NarrowMiss;
+    }
+    let singular_values = robot.jacobian(&solution.q).singular_values();
+    if singular_values.min() < 1e-3 * singular_values.max() {
+        return Cause::Singularity;
+    }
+    Cause::NotConverged
+}
+
+/// How far `target` lies beyond what the arm can reach: the distance from the shoulder (the
+/// first frame's origin at the middle of its circle) to the tool centre point, against every
+/// later link and the tool stretched out in a line. `None` when it may be within reach.
+fn beyond_reach_mm(robot: &Robot, target: &Pose) -> Option<f64> {
+    let rows = &robot.chain().rows;
+    let mounting = robot.mounting();
+    let in_base = mounting.base.inverse().transform_point(&target.position_mm);
+    let links = |rows: &[trajeto_kin::DhRow]| rows.iter().map(|r| r.a_mm().hypot(r.d_mm())).sum::<f64>();
+    // A standard chain's first row only turns its frame about the base's z axis: its origin
+    // stays on a circle of radius |a1| at height d1.
+    let (shoulder, stretched) = match robot.chain().convention {
+        Convention::Standard => (Vector3::new(0.0, 0.0, rows[0].d_mm()), rows[0].a_mm().abs() + links(&rows[1..])),
+        Convention::Modified => (Vector3::zeros(), links(rows)),
+    };
+    let stretched = stretched + mounting.tool.position_mm.norm();
+    let excess = (in_base - shoulder).norm() - stretched;
+    (excess > 0.0).then_some(excess)
 }
 
 #[cfg(test)]

@@ -5,6 +5,9 @@
 //! Both functions take any number of joints (`[f64; N]`), the thesis's two-joint worked
 //! example included; the robots have six.
 
+use crate::PlanError;
+use crate::job::{Job, Progress};
+
 /// The speed setting `V_it` runs from 1 (10 %) to this (100 %).
 pub const MAX_SPEED: u8 = 10;
 
@@ -39,15 +42,16 @@ impl InterpOptions {
         f64::from(self.speed) / f64::from(MAX_SPEED) * self.full_speed_step_deg
     }
 
-    fn validate(&self) -> Result<f64, InterpError> {
+    /// A speed setting from 1 to [`MAX_SPEED`] and a positive step.
+    pub fn validate(&self) -> Result<(), PlanError> {
         if !(1..=MAX_SPEED).contains(&self.speed) {
-            return Err(InterpError::Speed { speed: self.speed });
+            return Err(InterpError::Speed { speed: self.speed }.into());
         }
         let step = self.step_deg();
         if !(step.is_finite() && step > 0.0) {
-            return Err(InterpError::Step { full_speed_step_deg: self.full_speed_step_deg });
+            return Err(InterpError::Step { full_speed_step_deg: self.full_speed_step_deg }.into());
         }
-        Ok(step)
+        Ok(())
     }
 }
 
@@ -98,11 +102,12 @@ pub struct Interval<const N: usize> {
 const RATIO_SLACK: f64 = 1e-9;
 
 /// The intervals of `via` (Tables 5.5, 5.6).
-pub fn intervals<const N: usize>(via: &[[f64; N]], options: &InterpOptions) -> Result<Vec<Interval<N>>, InterpError> {
-    let step_deg = options.validate()?;
+pub fn intervals<const N: usize>(via: &[[f64; N]], options: &InterpOptions) -> Result<Vec<Interval<N>>, PlanError> {
+    options.validate()?;
+    let step_deg = options.step_deg();
     check_finite(via)?;
     if via.is_empty() {
-        return Err(InterpError::NoViaPoints);
+        return Err(InterpError::NoViaPoints.into());
     }
     Ok(via
         .windows(2)
@@ -124,18 +129,25 @@ pub fn intervals<const N: usize>(via: &[[f64; N]], options: &InterpOptions) -> R
 
 /// Linear interpolation of the via points (§5.2.1): each interval in steps of
 /// [`Interval::increment_deg`], ending on the last via point. Every via point is kept.
-pub fn interpolate<const N: usize>(via: &[[f64; N]], options: &InterpOptions) -> Result<Vec<[f64; N]>, InterpError> {
+/// `job` bounds the points before any is made, and gets a [`Progress::Step`] per interval.
+pub fn interpolate<const N: usize>(
+    via: &[[f64; N]],
+    options: &InterpOptions,
+    job: &mut Job,
+) -> Result<Vec<[f64; N]>, PlanError> {
     let intervals = intervals(via, options)?;
     let points = intervals.iter().fold(1usize, |total, i| total.saturating_add(i.points));
     if points > MAX_POINTS {
-        return Err(InterpError::TooManyPoints { points });
+        return Err(InterpError::TooManyPoints { points }.into());
     }
+    job.check(points, std::mem::size_of::<[f64; N]>()).map_err(PlanError::Stopped)?;
     let mut out = Vec::with_capacity(points);
-    for (start, interval) in via.iter().zip(&intervals) {
+    for (k, (start, interval)) in via.iter().zip(&intervals).enumerate() {
         out.extend((0..interval.points).map(|k| {
             let k = k as f64;
             std::array::from_fn(|i| start[i] + k * interval.increment_deg[i])
         }));
+        job.report(Progress::Step { done: k + 1, total: intervals.len() }, out.len(), 0).map_err(PlanError::Stopped)?;
     }
     out.extend(via.last().copied());
     Ok(out)
@@ -163,14 +175,14 @@ impl Default for Filter {
 
 impl Filter {
     /// `w(i)` for `i = −a … a` (Table 5.7 for the triangle of `a = 5`); `[1]` for no filter.
-    pub fn window(&self) -> Result<Vec<f64>, InterpError> {
+    pub fn window(&self) -> Result<Vec<f64>, PlanError> {
         let (a, triangular) = match *self {
             Filter::None => return Ok(vec![1.0]),
             Filter::Triangular { a } => (a, true),
             Filter::Rectangular { a } => (a, false),
         };
         if a == 0 || a > MAX_WINDOW {
-            return Err(InterpError::Window { a });
+            return Err(InterpError::Window { a }.into());
         }
         let a_f = a as f64;
         Ok((0..=2 * a)
@@ -195,7 +207,7 @@ impl Filter {
 /// joins the interpolated path `a − 1` points later, rounds the turns at the via points in
 /// between by the same span, and settles on the last point. The first and last outputs are
 /// those points exactly.
-pub fn filter<const N: usize>(points: &[[f64; N]], filter: Filter) -> Result<Vec<[f64; N]>, InterpError> {
+pub fn filter<const N: usize>(points: &[[f64; N]], filter: Filter) -> Result<Vec<[f64; N]>, PlanError> {
     let window = filter.window()?;
     check_finite(points)?;
     let (Some(&first), Some(&last)) = (points.first(), points.last()) else {
@@ -240,10 +252,10 @@ fn weighted_sum<'a, const N: usize>(taps: &[f64], rows: impl IntoIterator<Item =
     y
 }
 
-fn check_finite<const N: usize>(points: &[[f64; N]]) -> Result<(), InterpError> {
+fn check_finite<const N: usize>(points: &[[f64; N]]) -> Result<(), PlanError> {
     for (p, q) in points.iter().enumerate() {
         if let Some(j) = q.iter().position(|v| !v.is_finite()) {
-            return Err(InterpError::NonFinite { point: p + 1, joint: j + 1, value: q[j] });
+            return Err(InterpError::NonFinite { point: p + 1, joint: j + 1, value: q[j] }.into());
         }
     }
     Ok(())

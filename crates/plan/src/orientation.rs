@@ -2,9 +2,12 @@
 //! `n, s, a` vectors (eq. 5.2), whose intermediate matrices are not orthonormal.
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion};
+use serde::{Deserialize, Serialize};
 
-/// How the orientation goes from the segment's start to its target.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// How the orientation goes from the segment's start to its target: `"slerp"` or
+/// `"nsa-linear"` in task files.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum OrientationInterpolation {
     /// Rotation about one fixed axis at constant rate (quaternion slerp).
     #[default]

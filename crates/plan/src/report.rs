@@ -3,24 +3,30 @@
 //! and the colliding point intervals. Written as JSON (`--report`) and as a terminal table.
 
 use serde::{Deserialize, Serialize};
-use trajeto_scene::{Number, PoseData};
+use trajeto_kin::PoseData;
+use trajeto_scene::CollisionTest;
 
-use crate::{Plan, SegmentOutcome};
+use crate::{Cause, Plan, SegmentOutcome, Stop};
 
 /// Consecutive points (1-based, inclusive) where one collision test fails.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CollisionInterval {
-    pub test: String,
+    pub test: CollisionTest,
     pub first: usize,
     pub last: usize,
     /// The parts in contact at the interval's first point.
     pub parts: Vec<String>,
-    /// Smallest distance over the interval (exact engine only; negative when penetrating).
+    /// Smallest exact distance between the parts in contact over the interval, mm (0 when
+    /// they overlap); `None` for `limits`.
     pub min_distance_mm: Option<f64>,
+    /// True when the exact geometry confirms the contact within the safety margin somewhere
+    /// in the interval. False only with the thesis's engine, whose envelopes are
+    /// conservative: the interval is then their margin, not a real contact.
+    pub confirmed: bool,
 }
 
 /// One segment of the report.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SegmentReport {
     pub index: usize,
     pub points: usize,
@@ -38,12 +44,11 @@ pub struct SegmentReport {
     pub limited_joints: Vec<usize>,
     pub unreached_targets: usize,
     pub time_ms: f64,
-    #[serde(default)]
     pub collisions: Vec<CollisionInterval>,
 }
 
 /// Where planning stopped.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FailureReport {
     pub segment: usize,
     /// Fraction of the segment's path at the unreachable pose.
@@ -53,15 +58,19 @@ pub struct FailureReport {
     pub orientation_error_deg: f64,
     /// How far the arm stopped from the segment's target, mm.
     pub remaining_mm: f64,
+    pub cause: Cause,
 }
 
 /// The whole report (`--report FILE`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlanReport {
     pub points: usize,
     pub complete: bool,
-    #[serde(skip_serializing_if = "Option::is_none", default)]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub failure: Option<FailureReport>,
+    /// Set when planning was cancelled or reached a limit.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stopped: Option<Stop>,
     pub segments: Vec<SegmentReport>,
 }
 
@@ -75,10 +84,7 @@ impl SegmentReport {
             iterations: s.iterations,
             targets: s.targets,
             converged: s.converged,
-            target: PoseData {
-                xyz_mm: [0, 1, 2].map(|i| Number(s.target_xyz_rpy[i])),
-                rpy_deg: [3, 4, 5].map(|i| Number(s.target_xyz_rpy[i])),
-            },
+            target: PoseData::from_array(s.target_xyz_rpy),
             reached: PoseData::from(&s.reached),
             final_q_deg: s.final_q.map(f64::to_degrees),
             max_path_deviation_mm: s.max_path_deviation_mm,
@@ -102,7 +108,9 @@ impl PlanReport {
                 position_error_mm: f.position_error_mm,
                 orientation_error_deg: f.orientation_error_deg,
                 remaining_mm: f.remaining_mm,
+                cause: f.cause.clone(),
             }),
+            stopped: plan.stopped,
             segments: plan.segments.iter().map(SegmentReport::from_outcome).collect(),
         }
     }
@@ -118,71 +126,5 @@ impl PlanReport {
                 }
             }
         }
-    }
-
-    /// The Annex X table: desired against reached pose per segment, and the rest.
-    pub fn table(&self) -> String {
-        let mut out = String::new();
-        out.push_str(
-            "seg  points  iters   dev mm  reached?  limited   desired (x y z mm, ψ θ φ °)                    reached\n",
-        );
-        for s in &self.segments {
-            let pose = |p: &PoseData| {
-                format!(
-                    "{:8.2} {:8.2} {:8.2} {:7.2} {:7.2} {:7.2}",
-                    p.xyz_mm[0].0, p.xyz_mm[1].0, p.xyz_mm[2].0, p.rpy_deg[0].0, p.rpy_deg[1].0, p.rpy_deg[2].0
-                )
-            };
-            let limited = if s.limited_joints.is_empty() {
-                "-".to_string()
-            } else {
-                s.limited_joints.iter().map(|j| format!("J{j}")).collect::<Vec<_>>().join(",")
-            };
-            out.push_str(&format!(
-                "{:3} {:7} {:6} {:8.3}  {:<8}  {:<8}  {}   {}\n",
-                s.index,
-                s.points,
-                s.iterations,
-                s.max_path_deviation_mm,
-                if s.converged { "yes" } else { "NO" },
-                limited,
-                pose(&s.target),
-                pose(&s.reached),
-            ));
-            if s.unreached_targets > 0 {
-                out.push_str(&format!(
-                    "      {} intermediate poses were out of reach and passed at the best attempt\n",
-                    s.unreached_targets
-                ));
-            }
-            for c in &s.collisions {
-                out.push_str(&format!(
-                    "      collision {} at points {}–{}: {}\n",
-                    c.test,
-                    c.first,
-                    c.last,
-                    c.parts.join(" / ")
-                ));
-            }
-        }
-        let total_ms: f64 = self.segments.iter().map(|s| s.time_ms).sum();
-        out.push_str(&format!("{} points, {:.1} ms", self.points, total_ms));
-        match &self.failure {
-            None => out.push_str(", complete\n"),
-            Some(f) => out.push_str(&format!(
-                "\nINCOMPLETE: segment {} stopped at {:.1} % of its path, {:.1} mm short of its target: the pose \
-                 ({:.2}, {:.2}, {:.2} mm) is out of reach within the joint limits (best attempt {:.3} mm and {:.3}° \
-                 away)\n",
-                f.segment,
-                f.path_fraction * 100.0,
-                f.remaining_mm,
-                f.target.xyz_mm[0].0,
-                f.target.xyz_mm[1].0,
-                f.target.xyz_mm[2].0,
-                f.position_error_mm,
-                f.orientation_error_deg
-            )),
-        }
-        out
     }
 }

@@ -32,31 +32,43 @@
 //! Other paths: `{ arc = { via = [x, y, z] } }` and
 //! `{ circle = { centre = [x, y, z], plane = "yz", direction = "+" } }`.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use nalgebra::Vector3;
-use serde::Deserialize;
-use trajeto_kin::Pose;
+use serde::{Deserialize, Deserializer, Serialize};
+use trajeto_io::{Disk, Source, TEXT_FILE_LIMIT, decode_utf8, parent_dir, toml_problem};
+use trajeto_kin::{MAX_COORDINATE_MM, Pose, Robot};
 
-use crate::path::{Direction, PathKind, Plane};
+use crate::error::{Place, TaskProblem};
+use crate::path::PathKind;
 use crate::{OrientationInterpolation, PlanError};
 
 /// Most divisions a segment may have: a guard against a typo that would plan for hours.
 pub const MAX_DIVISIONS: usize = 1_000_000;
 
-/// Most iterations an intermediate pose may take.
-pub const MAX_ITERATIONS: usize = 100_000;
+/// Most iterations an intermediate pose may take (the same bound as a single IK solve's).
+pub const MAX_ITERATIONS: usize = trajeto_kin::ik::MAX_ITERATIONS;
 
-/// Planning parameters (thesis §5.1.3 defaults).
-#[derive(Debug, Clone, Copy, PartialEq)]
+const DIVISIONS_RANGE: &str = "a whole number from 1 to 1000000";
+const ITERATIONS_RANGE: &str = "a whole number from 1 to 100000";
+const TOLERANCE_RANGE: &str = "a positive number";
+const STEP_RANGE: &str = "a positive number of degrees, or inf for no limit";
+const POSITION_RANGE: &str = "a position within ±1e6 mm";
+
+/// Planning parameters (thesis §5.1.3 defaults). In a task file, `[parameters]`; every field
+/// is optional.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct Parameters {
     /// Intermediate poses per segment, m. Default 30.
+    #[serde(deserialize_with = "divisions")]
     pub divisions: usize,
     /// Default 0.5 mm.
     pub position_tolerance_mm: f64,
     /// Default 0.1°.
     pub orientation_tolerance_deg: f64,
     /// Iterations allowed per intermediate pose. Default 100.
+    #[serde(deserialize_with = "iterations")]
     pub max_iterations: usize,
     /// Default slerp.
     pub orientation: OrientationInterpolation,
@@ -68,8 +80,10 @@ pub struct Parameters {
     pub max_step_deg: f64,
 }
 
-/// What the generator does when an intermediate pose cannot be reached.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// What the generator does when an intermediate pose cannot be reached: `"stop"` or
+/// `"continue"` in task files.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Unreachable {
     /// Stop the task at that segment; the trajectory up to there is kept, marked incomplete.
     #[default]
@@ -94,315 +108,217 @@ impl Default for Parameters {
     }
 }
 
-/// One segment: where to go and along which path, with its own parameters.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Segment {
-    pub target: Pose,
-    /// The target as written: x y z (mm), ψ θ φ (deg).
-    pub target_xyz_rpy: [f64; 6],
-    pub path: PathKind,
-    pub parameters: Parameters,
-}
-
-/// A task program.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Task {
-    /// Robot name or description path (relative paths resolved against the task file).
-    pub robot: String,
-    /// Start joints, deg.
-    pub start_deg: [f64; 6],
-    /// Cell file, resolved against the task file.
-    pub cell: Option<PathBuf>,
-    pub parameters: Parameters,
-    pub segments: Vec<Segment>,
-    /// Joint limits overridden for this task: (joint name, [min, max] deg).
-    pub joint_limits_deg: Vec<(String, [f64; 2])>,
-}
-
-impl Task {
-    /// The task's robot with the task's joint limits applied.
-    pub fn load_robot(&self) -> Result<trajeto_kin::Robot, PlanError> {
-        let mut robot = trajeto_kin::Robot::load(&self.robot)?;
-        self.apply_joint_limits(&mut robot)?;
-        Ok(robot)
-    }
-
-    /// Applies the task's `[joint_limits]` to `robot`.
-    pub fn apply_joint_limits(&self, robot: &mut trajeto_kin::Robot) -> Result<(), PlanError> {
-        for (name, [min, max]) in &self.joint_limits_deg {
-            let joint = robot.joints.iter_mut().find(|j| &j.name == name).ok_or_else(|| PlanError::InvalidTask {
-                file: String::new(),
-                message: format!("[joint_limits]: robot `{}` has no joint `{name}`", robot.name),
-            })?;
-            joint.min_rad = min.to_radians();
-            joint.max_rad = max.to_radians();
+impl Parameters {
+    /// Checks every field's range; `place` says where the parameters come from.
+    pub fn validate(&self, file: &str, place: Place) -> Result<(), PlanError> {
+        let out = |field, value: f64, range| {
+            Err(PlanError::InvalidTask {
+                file: file.to_string(),
+                place,
+                problem: TaskProblem::OutOfRange { field, value, range },
+            })
+        };
+        if !(1..=MAX_DIVISIONS).contains(&self.divisions) {
+            return out("divisions", self.divisions as f64, DIVISIONS_RANGE);
+        }
+        if !(self.position_tolerance_mm.is_finite() && self.position_tolerance_mm > 0.0) {
+            return out("position_tolerance_mm", self.position_tolerance_mm, TOLERANCE_RANGE);
+        }
+        if !(self.orientation_tolerance_deg.is_finite() && self.orientation_tolerance_deg > 0.0) {
+            return out("orientation_tolerance_deg", self.orientation_tolerance_deg, TOLERANCE_RANGE);
+        }
+        if !(1..=MAX_ITERATIONS).contains(&self.max_iterations) {
+            return out("max_iterations", self.max_iterations as f64, ITERATIONS_RANGE);
+        }
+        if self.max_step_deg.is_nan() || self.max_step_deg <= 0.0 {
+            return out("max_step_deg", self.max_step_deg, STEP_RANGE);
         }
         Ok(())
     }
+}
 
-    /// Reads a task file.
+/// A count that may be written negative by mistake: say so in words instead of serde's
+/// "expected usize".
+fn whole_number<'de, D: Deserializer<'de>>(deserializer: D, field: &str) -> Result<usize, D::Error> {
+    let value = i64::deserialize(deserializer)?;
+    usize::try_from(value)
+        .map_err(|_| serde::de::Error::custom(format!("`{field}` must be a whole number from 1, not {value}")))
+}
+
+fn divisions<'de, D: Deserializer<'de>>(deserializer: D) -> Result<usize, D::Error> {
+    whole_number(deserializer, "divisions")
+}
+
+fn iterations<'de, D: Deserializer<'de>>(deserializer: D) -> Result<usize, D::Error> {
+    whole_number(deserializer, "max_iterations")
+}
+
+/// One segment: where to go and along which path, and the parameters it overrides.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Segment {
+    /// The target as written: x y z (mm), ψ θ φ (deg).
+    pub to: [f64; 6],
+    pub path: PathKind,
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "some_divisions")]
+    pub divisions: Option<usize>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position_tolerance_mm: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orientation_tolerance_deg: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "some_iterations")]
+    pub max_iterations: Option<usize>,
+}
+
+fn some_divisions<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<usize>, D::Error> {
+    divisions(deserializer).map(Some)
+}
+
+fn some_iterations<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Option<usize>, D::Error> {
+    iterations(deserializer).map(Some)
+}
+
+impl Segment {
+    /// A segment to `to` along `path` with the task's parameters.
+    pub fn new(to: [f64; 6], path: PathKind) -> Self {
+        Self {
+            to,
+            path,
+            divisions: None,
+            position_tolerance_mm: None,
+            orientation_tolerance_deg: None,
+            max_iterations: None,
+        }
+    }
+
+    pub fn target(&self) -> Pose {
+        Pose::from_array(self.to)
+    }
+
+    /// The task's parameters with this segment's overrides.
+    pub fn parameters(&self, task: &Parameters) -> Parameters {
+        Parameters {
+            divisions: self.divisions.unwrap_or(task.divisions),
+            position_tolerance_mm: self.position_tolerance_mm.unwrap_or(task.position_tolerance_mm),
+            orientation_tolerance_deg: self.orientation_tolerance_deg.unwrap_or(task.orientation_tolerance_deg),
+            max_iterations: self.max_iterations.unwrap_or(task.max_iterations),
+            ..*task
+        }
+    }
+}
+
+/// A task program, as the task files hold it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Task {
+    /// Robot name or description path (a relative path is resolved against the task file).
+    pub robot: String,
+    /// Start joints, deg.
+    pub start_deg: [f64; 6],
+    /// Cell file (a relative path is resolved against the task file).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cell: Option<PathBuf>,
+    #[serde(default)]
+    pub parameters: Parameters,
+    #[serde(rename = "segment")]
+    pub segments: Vec<Segment>,
+    /// Joint limits overridden for this task: joint name → `[min, max]` deg.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub joint_limits: BTreeMap<String, [f64; 2]>,
+}
+
+impl Task {
+    /// Reads a task file from disk.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Task, PlanError> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| PlanError::Io { file: path.display().to_string(), reason: e.to_string() })?;
+        Self::load_from(&Disk::unbounded(), path.as_ref())
+    }
+
+    /// Reads a task file through `source`; the robot and cell paths it gives are resolved
+    /// against its directory.
+    pub fn load_from(source: &dyn Source, path: &Path) -> Result<Task, PlanError> {
+        let text = decode_utf8(source.read(path, TEXT_FILE_LIMIT)?, path)?;
         let mut task = Self::from_toml_str(&text, &path.display().to_string())?;
-        let dir = path.parent().unwrap_or(Path::new("."));
-        if task.robot.ends_with(".toml") && Path::new(&task.robot).is_relative() {
+        let dir = parent_dir(path);
+        if Robot::names_a_file(&task.robot) && Path::new(&task.robot).is_relative() {
             task.robot = dir.join(&task.robot).display().to_string();
         }
         task.cell = task.cell.map(|c| if c.is_relative() { dir.join(c) } else { c });
         Ok(task)
     }
 
-    /// Parses a task; `file` names it in error messages.
+    /// Parses and validates a task; `file` names it in error messages.
     pub fn from_toml_str(text: &str, file: &str) -> Result<Task, PlanError> {
-        let raw: raw::TaskFile = toml::from_str(text).map_err(|e| {
-            let (line, column) = trajeto_kin::source::toml_error_position(text, &e);
-            PlanError::Task { file: file.to_string(), line, column, message: e.message().to_string() }
+        let task: Task = toml::from_str(text).map_err(|e| {
+            let (line, column, message) = toml_problem(text, &e);
+            PlanError::TaskSyntax { file: file.to_string(), line, column, message }
         })?;
-        raw.into_task(file)
-    }
-}
-
-/// The on-disk layout, validated into [`Task`].
-mod raw {
-    use super::*;
-
-    #[derive(Debug, Deserialize)]
-    #[serde(deny_unknown_fields)]
-    pub(super) struct TaskFile {
-        robot: String,
-        start_deg: [f64; 6],
-        cell: Option<PathBuf>,
-        #[serde(default)]
-        parameters: ParameterTable,
-        segment: Vec<SegmentTable>,
-        #[serde(default)]
-        joint_limits: std::collections::BTreeMap<String, [f64; 2]>,
+        task.validate(file)?;
+        Ok(task)
     }
 
-    #[derive(Debug, Default, Deserialize)]
-    #[serde(deny_unknown_fields)]
-    struct ParameterTable {
-        divisions: Option<usize>,
-        position_tolerance_mm: Option<f64>,
-        orientation_tolerance_deg: Option<f64>,
-        max_iterations: Option<usize>,
-        orientation: Option<OrientationName>,
-        unreachable: Option<UnreachableName>,
-        max_step_deg: Option<f64>,
-    }
-
-    #[derive(Debug, Clone, Copy, Deserialize)]
-    #[serde(rename_all = "kebab-case")]
-    enum OrientationName {
-        Slerp,
-        NsaLinear,
-    }
-
-    #[derive(Debug, Clone, Copy, Deserialize)]
-    #[serde(rename_all = "lowercase")]
-    enum UnreachableName {
-        Stop,
-        Continue,
-    }
-
-    #[derive(Debug, Deserialize)]
-    #[serde(deny_unknown_fields)]
-    struct SegmentTable {
-        to: [f64; 6],
-        path: PathEntry,
-        divisions: Option<usize>,
-        position_tolerance_mm: Option<f64>,
-        orientation_tolerance_deg: Option<f64>,
-        max_iterations: Option<usize>,
-    }
-
-    #[derive(Debug, Deserialize)]
-    #[serde(untagged)]
-    enum PathEntry {
-        Name(PathName),
-        Table(PathTable),
-    }
-
-    #[derive(Debug, Deserialize)]
-    #[serde(rename_all = "lowercase")]
-    enum PathName {
-        Linear,
-    }
-
-    #[derive(Debug, Deserialize)]
-    #[serde(rename_all = "lowercase", deny_unknown_fields)]
-    enum PathTable {
-        Semicircle { plane: PlaneName, direction: DirectionName },
-        Arc { via: [f64; 3] },
-        Circle { centre: [f64; 3], plane: PlaneName, direction: DirectionName },
-    }
-
-    #[derive(Debug, Clone, Copy, Deserialize)]
-    #[serde(rename_all = "lowercase")]
-    enum PlaneName {
-        Xy,
-        Xz,
-        Yz,
-    }
-
-    #[derive(Debug, Clone, Copy, Deserialize)]
-    enum DirectionName {
-        #[serde(rename = "+")]
-        Plus,
-        #[serde(rename = "-", alias = "−")]
-        Minus,
-    }
-
-    impl From<PlaneName> for Plane {
-        fn from(p: PlaneName) -> Plane {
-            match p {
-                PlaneName::Xy => Plane::Xy,
-                PlaneName::Xz => Plane::Xz,
-                PlaneName::Yz => Plane::Yz,
+    /// Checks every number and every segment's parameters; `file` names the task in errors.
+    pub fn validate(&self, file: &str) -> Result<(), PlanError> {
+        let problem = |place, problem| Err(PlanError::InvalidTask { file: file.to_string(), place, problem });
+        self.parameters.validate(file, Place::Parameters)?;
+        if self.start_deg.iter().any(|v| !v.is_finite()) {
+            return problem(Place::Start, TaskProblem::NotFinite { field: "start_deg" });
+        }
+        if self.segments.is_empty() {
+            return problem(Place::Task, TaskProblem::NoSegments);
+        }
+        for (i, segment) in self.segments.iter().enumerate() {
+            let place = Place::Segment(i + 1);
+            segment.parameters(&self.parameters).validate(file, place)?;
+            let points: &[(&'static str, &[f64])] = match &segment.path {
+                PathKind::Arc { via_mm } => &[("to", &segment.to[..3]), ("via", via_mm)],
+                PathKind::Circle { centre_mm, .. } => &[("to", &segment.to[..3]), ("centre", centre_mm)],
+                _ => &[("to", &segment.to[..3])],
+            };
+            if segment.to.iter().any(|v| !v.is_finite()) {
+                return problem(place, TaskProblem::NotFinite { field: "to" });
+            }
+            for (field, coordinates) in points {
+                if let Some(&value) = coordinates.iter().find(|v| v.is_nan() || v.abs() > MAX_COORDINATE_MM) {
+                    return problem(place, TaskProblem::OutOfRange { field, value, range: POSITION_RANGE });
+                }
             }
         }
-    }
-
-    impl From<DirectionName> for Direction {
-        fn from(d: DirectionName) -> Direction {
-            match d {
-                DirectionName::Plus => Direction::Positive,
-                DirectionName::Minus => Direction::Negative,
+        for (joint, [min, max]) in &self.joint_limits {
+            if !(min.is_finite() && max.is_finite() && min <= max) {
+                return problem(Place::JointLimits, TaskProblem::Limits { joint: joint.clone() });
             }
-        }
-    }
-
-    impl ParameterTable {
-        fn apply(&self, base: Parameters) -> Parameters {
-            Parameters {
-                divisions: self.divisions.unwrap_or(base.divisions),
-                position_tolerance_mm: self.position_tolerance_mm.unwrap_or(base.position_tolerance_mm),
-                orientation_tolerance_deg: self.orientation_tolerance_deg.unwrap_or(base.orientation_tolerance_deg),
-                max_iterations: self.max_iterations.unwrap_or(base.max_iterations),
-                orientation: match self.orientation {
-                    Some(OrientationName::Slerp) => OrientationInterpolation::Slerp,
-                    Some(OrientationName::NsaLinear) => OrientationInterpolation::NsaLinear,
-                    None => base.orientation,
-                },
-                unreachable: match self.unreachable {
-                    Some(UnreachableName::Stop) => Unreachable::Stop,
-                    Some(UnreachableName::Continue) => Unreachable::Continue,
-                    None => base.unreachable,
-                },
-                max_step_deg: self.max_step_deg.unwrap_or(base.max_step_deg),
-            }
-        }
-    }
-
-    fn check_parameters(p: &Parameters, file: &str, place: &str) -> Result<(), PlanError> {
-        let bad = |field: &str, why: &str| PlanError::InvalidTask {
-            file: file.to_string(),
-            message: format!("{place}: `{field}` {why}"),
-        };
-        if !(1..=MAX_DIVISIONS).contains(&p.divisions) {
-            return Err(bad("divisions", &format!("must be from 1 to {MAX_DIVISIONS}")));
-        }
-        if !(p.position_tolerance_mm.is_finite() && p.position_tolerance_mm > 0.0) {
-            return Err(bad("position_tolerance_mm", "must be a positive number"));
-        }
-        if !(p.orientation_tolerance_deg.is_finite() && p.orientation_tolerance_deg > 0.0) {
-            return Err(bad("orientation_tolerance_deg", "must be a positive number"));
-        }
-        if !(1..=MAX_ITERATIONS).contains(&p.max_iterations) {
-            return Err(bad("max_iterations", &format!("must be from 1 to {MAX_ITERATIONS}")));
-        }
-        if p.max_step_deg.is_nan() || p.max_step_deg <= 0.0 {
-            return Err(bad("max_step_deg", "must be positive (inf for no limit)"));
         }
         Ok(())
     }
 
-    fn finite<const N: usize>(values: &[f64; N], file: &str, place: &str) -> Result<(), PlanError> {
-        match values.iter().position(|v| !v.is_finite()) {
-            Some(i) => Err(PlanError::InvalidTask {
-                file: file.to_string(),
-                message: format!("{place}: value {} is not a finite number ({})", i + 1, values[i]),
-            }),
-            None => Ok(()),
-        }
+    /// The task's robot read through `source`, with the task's `[joint_limits]` applied;
+    /// `file` names the task in errors.
+    pub fn load_robot_from(&self, source: &dyn Source, file: &str) -> Result<Robot, PlanError> {
+        let mut robot = Robot::load_from(source, &self.robot)?;
+        self.apply_joint_limits(&mut robot, file)?;
+        Ok(robot)
     }
 
-    impl TaskFile {
-        pub(super) fn into_task(self, file: &str) -> Result<Task, PlanError> {
-            let parameters = self.parameters.apply(Parameters::default());
-            check_parameters(&parameters, file, "[parameters]")?;
-            finite(&self.start_deg, file, "start_deg")?;
-            if self.segment.is_empty() {
-                return Err(PlanError::InvalidTask {
-                    file: file.into(),
-                    message: "the task has no [[segment]]".into(),
-                });
-            }
-            let mut segments = Vec::with_capacity(self.segment.len());
-            for (i, s) in self.segment.into_iter().enumerate() {
-                let place = format!("segment {}", i + 1);
-                finite(&s.to, file, &format!("{place} `to`"))?;
-                let own = ParameterTable {
-                    divisions: s.divisions,
-                    position_tolerance_mm: s.position_tolerance_mm,
-                    orientation_tolerance_deg: s.orientation_tolerance_deg,
-                    max_iterations: s.max_iterations,
-                    orientation: None,
-                    unreachable: None,
-                    max_step_deg: None,
-                };
-                let seg_parameters = own.apply(parameters);
-                check_parameters(&seg_parameters, file, &place)?;
-                let path = match s.path {
-                    PathEntry::Name(PathName::Linear) => PathKind::Linear,
-                    PathEntry::Table(PathTable::Semicircle { plane, direction }) => {
-                        PathKind::Semicircle { plane: plane.into(), direction: direction.into() }
-                    }
-                    PathEntry::Table(PathTable::Arc { via }) => {
-                        finite(&via, file, &format!("{place} arc `via`"))?;
-                        PathKind::Arc { via_mm: Vector3::from(via) }
-                    }
-                    PathEntry::Table(PathTable::Circle { centre, plane, direction }) => {
-                        finite(&centre, file, &format!("{place} circle `centre`"))?;
-                        PathKind::Circle {
-                            centre_mm: Vector3::from(centre),
-                            plane: plane.into(),
-                            direction: direction.into(),
-                        }
-                    }
-                };
-                segments.push(Segment {
-                    target: Pose::from_array(s.to),
-                    target_xyz_rpy: s.to,
-                    path,
-                    parameters: seg_parameters,
-                });
-            }
-            for (name, [min, max]) in &self.joint_limits {
-                if !(min.is_finite() && max.is_finite() && min <= max) {
-                    return Err(PlanError::InvalidTask {
-                        file: file.into(),
-                        message: format!("[joint_limits] {name}: need finite [min, max] with min <= max"),
-                    });
-                }
-            }
-            Ok(Task {
-                robot: self.robot,
-                start_deg: self.start_deg,
-                cell: self.cell,
-                parameters,
-                segments,
-                joint_limits_deg: self.joint_limits.into_iter().collect(),
-            })
+    /// Applies the task's `[joint_limits]` to `robot`; `file` names the task in errors.
+    pub fn apply_joint_limits(&self, robot: &mut Robot, file: &str) -> Result<(), PlanError> {
+        let at = |source| PlanError::JointLimits { file: file.to_string(), source };
+        for (name, [min, max]) in &self.joint_limits {
+            let index = robot.joint_index(name).map_err(at)?;
+            robot.set_joint_limits(index, min.to_radians(), max.to_radians()).map_err(at)?;
         }
+        Ok(())
+    }
+
+    /// The sum of every segment's divisions: the intermediate poses progress counts.
+    pub fn total_divisions(&self) -> usize {
+        self.segments.iter().map(|s| s.parameters(&self.parameters).divisions).sum()
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::path::{Direction, Plane};
 
     const SAMPLE: &str = r#"
 robot = "manutec-r3"
@@ -426,9 +342,9 @@ divisions = 60
     fn parses_the_documented_layout() {
         let task = Task::from_toml_str(SAMPLE, "t.toml").unwrap();
         assert_eq!(task.segments.len(), 2);
-        assert_eq!(task.segments[0].parameters.divisions, 20);
-        assert_eq!(task.segments[1].parameters.divisions, 60);
-        assert_eq!(task.segments[1].parameters.orientation, OrientationInterpolation::NsaLinear);
+        assert_eq!(task.segments[0].parameters(&task.parameters).divisions, 20);
+        assert_eq!(task.segments[1].parameters(&task.parameters).divisions, 60);
+        assert_eq!(task.segments[1].parameters(&task.parameters).orientation, OrientationInterpolation::NsaLinear);
         assert!(matches!(
             task.segments[1].path,
             PathKind::Semicircle { plane: Plane::Xy, direction: Direction::Positive }
@@ -439,8 +355,11 @@ divisions = 60
     fn unknown_path_type_names_line_and_column() {
         let text = SAMPLE.replace("path = \"linear\"", "path = \"spline\"");
         let e = Task::from_toml_str(&text, "t.toml").unwrap_err();
-        let PlanError::Task { line, .. } = &e else { panic!("{e:?}") };
+        let PlanError::TaskSyntax { line, message, .. } = &e else { panic!("{e:?}") };
         assert_eq!(*line, 11, "{e}");
+        for path in ["linear", "semicircle", "arc", "circle"] {
+            assert!(message.contains(path), "the message lists the valid paths: {message}");
+        }
     }
 
     #[test]
@@ -448,6 +367,31 @@ divisions = 60
         let text = SAMPLE.replace("950.0, -250.0", "nan, -250.0");
         let e = Task::from_toml_str(&text, "t.toml").unwrap_err().to_string();
         assert!(e.contains("segment 1") && e.contains("not a finite"), "{e}");
+    }
+
+    #[test]
+    fn negative_divisions_say_so_in_words() {
+        let text = SAMPLE.replace("divisions = 20", "divisions = -5");
+        let e = Task::from_toml_str(&text, "t.toml").unwrap_err().to_string();
+        assert!(e.contains("divisions") && e.contains("-5") && !e.contains("usize"), "{e}");
+    }
+
+    #[test]
+    fn unknown_joint_in_limits_names_the_file_and_the_valid_joints() {
+        let text = format!("{SAMPLE}\n[joint_limits]\nR9 = [-10.0, 10.0]\n");
+        let task = Task::from_toml_str(&text, "t.toml").unwrap();
+        let mut robot = Robot::builtin("manutec-r3").unwrap();
+        let e = task.apply_joint_limits(&mut robot, "t.toml").unwrap_err();
+        let message = trajeto_io::message_chain(&e);
+        assert!(message.starts_with("t.toml: [joint_limits]") && message.contains("R9"), "{message}");
+        assert!(message.contains("R1, R2, R3, R4, R5, R6"), "{message}");
+    }
+
+    #[test]
+    fn a_task_round_trips_through_json() {
+        let task = Task::from_toml_str(SAMPLE, "t.toml").unwrap();
+        let back: Task = serde_json::from_str(&serde_json::to_string(&task).unwrap()).unwrap();
+        assert_eq!(back, task);
     }
 
     #[test]

@@ -33,14 +33,11 @@ pub struct JointLimits {
 
 impl JointLimits {
     /// The limits of `robot`'s joints.
-    pub fn of(robot: &Robot) -> Result<[JointLimits; DOF], TimingError> {
-        if robot.joints.len() != DOF {
-            return Err(TimingError::JointCount { found: robot.joints.len() });
-        }
-        Ok(std::array::from_fn(|i| JointLimits {
-            max_speed_deg_s: robot.joints[i].max_speed_rad_s.to_degrees(),
-            max_accel_deg_s2: robot.joints[i].max_accel_rad_s2.to_degrees(),
-        }))
+    pub fn of(robot: &Robot) -> [JointLimits; DOF] {
+        robot.joints().clone().map(|j| JointLimits {
+            max_speed_deg_s: j.max_speed_rad_s.to_degrees(),
+            max_accel_deg_s2: j.max_accel_rad_s2.to_degrees(),
+        })
     }
 }
 
@@ -53,9 +50,6 @@ pub enum TimingError {
 
     #[error("point {point}, joint {joint} is {value}")]
     NonFinite { point: usize, joint: usize, value: f64 },
-
-    #[error("the robot has {found} joints; timing needs {DOF}")]
-    JointCount { found: usize },
 
     /// [`TimeLaw::state_at`] was asked for the state at NaN seconds.
     #[error("the time is NaN")]

@@ -3,7 +3,9 @@
 
 use std::path::Path;
 
-use trajeto_plan::trajectory::{Header, SpatialTrace, Trajectory, TrajectoryFileError};
+use trajeto_io::FileError;
+use trajeto_plan::PlanError;
+use trajeto_plan::trajectory::{Header, RefStyle, SpatialTrace, Trajectory, TrajectoryFileError};
 
 const GOOD: &str = "\
 ---   TRAJETORIA   ---
@@ -24,7 +26,15 @@ R1      R2      R3      R4      R5      R6
 ";
 
 fn parse(text: &str) -> Result<Trajectory, TrajectoryFileError> {
-    Trajectory::parse_ref(text, Path::new("bad.ref"))
+    Trajectory::parse_ref(text, Path::new("bad.ref")).map_err(layout)
+}
+
+/// The layout problem behind an error.
+fn layout(e: PlanError) -> TrajectoryFileError {
+    match e {
+        PlanError::TrajectoryFile(e) => e,
+        other => panic!("expected a file layout error, got {other:?}"),
+    }
 }
 
 /// `GOOD` with line `n` (1-based) replaced.
@@ -117,13 +127,24 @@ fn a_file_that_is_not_utf8_names_the_line() {
     let bytes = [before.as_bytes(), b"rota\xe7\xe3o", after.as_bytes()].concat();
     std::fs::write(&path, bytes).unwrap();
     let err = Trajectory::read_ref(&path).unwrap_err();
-    assert!(matches!(err, TrajectoryFileError::NotText { line: 3, .. }), "{err:?}");
+    assert!(matches!(err, PlanError::File(FileError::NotText { line: 3, .. })), "{err:?}");
 }
 
 #[test]
-fn a_missing_file_is_an_io_error_naming_it() {
+fn a_missing_file_is_not_found_naming_it_once() {
     let err = Trajectory::read_ref(Path::new("/no/such/file.ref")).unwrap_err();
-    assert!(matches!(&err, TrajectoryFileError::Io { file, .. } if file == Path::new("/no/such/file.ref")), "{err:?}");
+    assert!(
+        matches!(&err, PlanError::File(FileError::NotFound { path }) if path == Path::new("/no/such/file.ref")),
+        "{err:?}"
+    );
+    assert_eq!(trajeto_io::message_chain(&err), "/no/such/file.ref: no such file");
+}
+
+#[test]
+fn a_file_that_is_not_a_trajectory_is_not_quoted() {
+    let err = parse("root:x:0:0:root:/root:/bin/bash\ndaemon:x:1:1\n").unwrap_err();
+    assert!(matches!(err, TrajectoryFileError::NotATrajectory { .. }), "{err:?}");
+    assert!(!err.to_string().contains("root:x"), "{err}");
 }
 
 #[test]
@@ -132,7 +153,7 @@ fn unwritable_values_are_refused_and_no_file_is_made() {
     let path = dir.path().join("out.ref");
     let mut points = vec![[0.0; 6]; 3];
     points[1][4] = f64::INFINITY;
-    let err = Trajectory::new(Header::named("x"), points).write_ref(&path).unwrap_err();
+    let err = layout(Trajectory::new(Header::named("x"), points).write_ref(&path, RefStyle::Legacy).unwrap_err());
     assert!(matches!(err, TrajectoryFileError::NonFiniteValue { point: 2, column: 5, .. }), "{err:?}");
 
     for (value, reason) in [
@@ -142,7 +163,7 @@ fn unwritable_values_are_refused_and_no_file_is_made() {
         ("nulo____", "it is the word for no file (use None)"),
         ("name [INCOMPLETA]", "it ends with the incomplete mark (set `incomplete` instead)"),
     ] {
-        let err = Trajectory::new(Header::named(value), vec![]).write_ref(&path).unwrap_err();
+        let err = layout(Trajectory::new(Header::named(value), vec![]).write_ref(&path, RefStyle::Legacy).unwrap_err());
         assert!(
             matches!(&err, TrajectoryFileError::BadHeaderValue { field: "nome da trajetoria", reason: r, .. } if *r == reason),
             "{value:?}: {err:?}"
@@ -150,7 +171,7 @@ fn unwritable_values_are_refused_and_no_file_is_made() {
     }
     let mut header = Header::named("ok");
     header.tool = Some("a\rb".into());
-    let err = Trajectory::new(header, vec![]).write_ref(&path).unwrap_err();
+    let err = layout(Trajectory::new(header, vec![]).write_ref(&path, RefStyle::Legacy).unwrap_err());
     assert!(matches!(err, TrajectoryFileError::BadHeaderValue { field: "nome da ferramenta", .. }), "{err:?}");
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
 }

@@ -7,21 +7,23 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use trajeto_kin::Robot;
 use trajeto_plan::timing::JointLimits;
-use trajeto_plan::trajectory::{Header, SpatialTrace, Trajectory, TrajectoryInfo};
+use trajeto_plan::trajectory::{Header, RefStyle, SpatialTrace, Trajectory, TrajectoryInfo};
 
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(name)
 }
 
+/// The `.ref` text with the colliding marks, which legacy files do not have (so it is also
+/// their text).
 fn ref_bytes(t: &Trajectory) -> Vec<u8> {
     let mut out = Vec::new();
-    t.write_ref_to(&mut out, Path::new("<memory>")).expect("write");
+    t.ref_file(Path::new("<memory>"), RefStyle::Marked).expect("valid").write(&mut out).expect("write");
     out
 }
 
 fn esp_bytes(t: &SpatialTrace) -> Vec<u8> {
     let mut out = Vec::new();
-    t.write_esp_to(&mut out, Path::new("<memory>")).expect("write");
+    t.esp_file(Path::new("<memory>"), RefStyle::Marked).expect("valid").write(&mut out).expect("write");
     out
 }
 
@@ -116,15 +118,33 @@ fn none_is_written_as_nulo_and_the_layout_is_fixed() {
     assert!(back.header.incomplete);
 }
 
+/// By default a `.ref` has the thesis's six columns on every row, flagged points or not
+/// (a reader that scans six numbers per row reads every point).
+#[test]
+fn legacy_files_have_six_columns_by_default() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("plain.ref");
+    let t = Trajectory::read_ref(&data("flagged.ref")).unwrap();
+    assert!(t.colliding().iter().any(|&c| c));
+    t.write_ref(&path, RefStyle::Legacy).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let rows: Vec<&str> = text.lines().skip(13).collect();
+    assert_eq!(rows.len(), t.len());
+    for row in rows {
+        assert_eq!(row.split_ascii_whitespace().count(), 6, "{row}");
+        assert!(row.split_ascii_whitespace().all(|v| v.parse::<f64>().is_ok()), "{row}");
+    }
+}
+
 #[test]
 fn files_are_written_whole_and_nothing_is_left_behind() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("copy.ref");
     let t = Trajectory::read_ref(&data("flagged.ref")).unwrap();
-    t.write_ref(&path).unwrap();
+    t.write_ref(&path, RefStyle::Marked).unwrap();
     assert_eq!(std::fs::read(&path).unwrap(), std::fs::read(data("flagged.ref")).unwrap());
     let esp = dir.path().join("copy.esp");
-    SpatialTrace::read_esp(&data("annex_xi.esp")).unwrap().write_esp(&esp).unwrap();
+    SpatialTrace::read_esp(&data("annex_xi.esp")).unwrap().write_esp(&esp, RefStyle::Legacy).unwrap();
     let mut names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
     names.sort();
     assert_eq!(names, ["copy.esp", "copy.ref"]);
@@ -159,7 +179,7 @@ fn the_spatial_trace_keeps_the_header_and_the_flags() {
 fn info_summarises_the_header_points_ranges_and_duration() {
     let t = Trajectory::read_ref(&data("flagged.ref")).unwrap();
     let robot = Robot::builtin("manutec-r3").unwrap();
-    let limits = JointLimits::of(&robot).unwrap();
+    let limits = JointLimits::of(&robot);
     let info = TrajectoryInfo::of(&t, Some(&limits)).unwrap();
     assert_eq!(info.points, 4);
     assert_eq!(info.colliding_points, 2);

@@ -2,13 +2,12 @@
 //! speed and acceleration, at rest at both ends, the classic synchronised trapezoid for a
 //! single move.
 
-use std::path::Path;
-
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use trajeto_kin::Robot;
+use trajeto_plan::PlanError;
 use trajeto_plan::timing::{JointLimits, TimeLaw, TimingError};
-use trajeto_plan::trajectory::{Header, Trajectory, TrajectoryFileError};
+use trajeto_plan::trajectory::{Header, Trajectory};
 
 fn limits(speed_deg_s: [f64; 6], accel_deg_s2: [f64; 6]) -> [JointLimits; 6] {
     std::array::from_fn(|i| JointLimits { max_speed_deg_s: speed_deg_s[i], max_accel_deg_s2: accel_deg_s2[i] })
@@ -151,7 +150,7 @@ fn random_paths_respect_the_limits() {
 #[test]
 fn a_planned_looking_trajectory_on_the_manutec_respects_its_limits() {
     let robot = Robot::builtin("manutec-r3").unwrap();
-    let l = JointLimits::of(&robot).unwrap();
+    let l = JointLimits::of(&robot);
     let points: Vec<[f64; 6]> = (0..=300)
         .map(|k| {
             let s = k as f64 / 300.0 * std::f64::consts::PI;
@@ -203,7 +202,7 @@ fn the_csv_has_a_time_column_and_the_colliding_flag() {
     let points = vec![[0.0; 6], [90.0, 0.0, 0.0, 0.0, 0.0, -0.00001], [90.0, 0.0, 0.0, 0.0, 0.0, 12.5]];
     let t = Trajectory::with_colliding(Header::named("csv"), points, vec![false, true, false]).unwrap();
     let mut out = Vec::new();
-    t.write_csv_to(&l, &mut out, Path::new("<memory>")).unwrap();
+    t.csv_file(&l).unwrap().write(&mut out).unwrap();
     let text = String::from_utf8(out).unwrap();
     let law = TimeLaw::new(t.points_deg(), &l).unwrap();
     let times = law.point_times_s();
@@ -224,6 +223,6 @@ fn the_csv_has_a_time_column_and_the_colliding_flag() {
     let mut bad = l;
     bad[0].max_speed_deg_s = 0.0;
     let err = t.write_csv(&bad, &dir.path().join("bad.csv")).unwrap_err();
-    assert!(matches!(err, TrajectoryFileError::Timing { .. }), "{err:?}");
+    assert!(matches!(err, PlanError::Timing(TimingError::BadLimit { joint: 1, .. })), "{err:?}");
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
 }

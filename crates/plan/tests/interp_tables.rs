@@ -3,6 +3,7 @@
 //! trajectory of Table 5.8's via points), to the printed decimals.
 
 use trajeto_plan::interp::{Filter, InterpError, InterpOptions, MAX_WINDOW, filter, interpolate, intervals};
+use trajeto_plan::{CancelToken, Job, Limits, PlanError, Stop};
 
 /// Rounds as the thesis prints.
 fn printed(value: f64, decimals: i32) -> f64 {
@@ -48,7 +49,7 @@ fn table_5_6_steps_and_increments() {
 
 #[test]
 fn the_worked_example_interpolates_through_every_via_point() {
-    let points = interpolate(&TABLE_5_4, &WORKED_EXAMPLE).unwrap();
+    let points = interpolate(&TABLE_5_4, &WORKED_EXAMPLE, &mut Job::unattended()).unwrap();
     assert_eq!(points.len(), 9 + 38 + 50 + 1);
     assert_eq!(points[0], TABLE_5_4[0]);
     assert_eq!(points[9], TABLE_5_4[1]);
@@ -86,7 +87,7 @@ fn joint_1(points: &[[f64; 6]], count: usize) -> Vec<f64> {
 
 #[test]
 fn table_5_9_interpolated_and_filtered_start_of_joint_1() {
-    let interpolated = interpolate(&TABLE_5_8, &table_5_9_options()).unwrap();
+    let interpolated = interpolate(&TABLE_5_8, &table_5_9_options(), &mut Job::unattended()).unwrap();
     assert_eq!(joint_1(&interpolated, 6), [0.0, 0.0052, 0.0103, 0.0155, 0.0206, 0.0258]);
 
     let triangular = filter(&interpolated, Filter::Triangular { a: 5 }).unwrap();
@@ -103,14 +104,14 @@ fn table_5_9_needs_a_step_of_0_00515_to_0_00516_degrees() {
     // The steps of a whole setting either side miss the table: the test above is not loose.
     for speed in [8, 10] {
         let options = InterpOptions { speed, ..table_5_9_options() };
-        let interpolated = interpolate(&TABLE_5_8, &options).unwrap();
+        let interpolated = interpolate(&TABLE_5_8, &options, &mut Job::unattended()).unwrap();
         assert_ne!(joint_1(&interpolated, 6), [0.0, 0.0052, 0.0103, 0.0155, 0.0206, 0.0258], "speed {speed}");
     }
 }
 
 #[test]
 fn filtering_keeps_the_ends_adds_2a_minus_2_points_and_starts_and_ends_at_rest() {
-    let interpolated = interpolate(&TABLE_5_8, &table_5_9_options()).unwrap();
+    let interpolated = interpolate(&TABLE_5_8, &table_5_9_options(), &mut Job::unattended()).unwrap();
     for a in [1, 2, 5, 12] {
         for window in [Filter::Triangular { a }, Filter::Rectangular { a }] {
             let filtered = filter(&interpolated, window).unwrap();
@@ -144,7 +145,7 @@ fn filtering_spreads_every_speed_change() {
     // Joint 1 of Table 5.8 starts from rest at 0.00516° per point and, at via point 2, drops
     // (through a last step of 0.002°) to almost nothing. Interpolated, the speed changes by
     // up to 0.00516° per point; filtered by the triangle, by at most w(0) = 1/a of that.
-    let interpolated = interpolate(&TABLE_5_8, &table_5_9_options()).unwrap();
+    let interpolated = interpolate(&TABLE_5_8, &table_5_9_options(), &mut Job::unattended()).unwrap();
     let largest_speed_change = |points: &[[f64; 6]]| {
         let steps = points.windows(2).map(|w| w[1][0] - w[0][0]);
         let at_rest = std::iter::once(0.0).chain(steps).chain(std::iter::once(0.0)).collect::<Vec<_>>();
@@ -161,7 +162,7 @@ fn filtering_spreads_every_speed_change() {
 
 #[test]
 fn filtering_rounds_the_turns_but_stays_between_the_via_points() {
-    let interpolated = interpolate(&TABLE_5_8, &table_5_9_options()).unwrap();
+    let interpolated = interpolate(&TABLE_5_8, &table_5_9_options(), &mut Job::unattended()).unwrap();
     let filtered = filter(&interpolated, Filter::default()).unwrap();
     for j in 0..6 {
         let (lo, hi) =
@@ -177,7 +178,7 @@ fn the_valve_turn_flow_of_section_8_1_5() {
     let via: Vec<[f64; 6]> =
         (0..18).map(|k| [0.5, 10.0, 80.0, -45.0 * k as f64 / 17.0, 0.3 * k as f64, 45.0 * k as f64 / 17.0]).collect();
     let options = InterpOptions { speed: 10, full_speed_step_deg: 0.025 };
-    let interpolated = interpolate(&via, &options).unwrap();
+    let interpolated = interpolate(&via, &options, &mut Job::unattended()).unwrap();
     let filtered = filter(&interpolated, Filter::default()).unwrap();
     assert_eq!(filtered.len(), interpolated.len() + 8);
     assert_eq!(interpolated.len(), 17 * 106 + 1);
@@ -186,36 +187,53 @@ fn the_valve_turn_flow_of_section_8_1_5() {
 #[test]
 fn a_single_via_point_is_the_trajectory() {
     let one = [[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]];
-    assert_eq!(interpolate(&one, &InterpOptions::default()).unwrap(), one);
+    assert_eq!(interpolate(&one, &InterpOptions::default(), &mut Job::unattended()).unwrap(), one);
     assert_eq!(filter(&one, Filter::default()).unwrap(), vec![one[0]; 9]);
     let repeated = [one[0], one[0], [2.0; 6]];
-    assert_eq!(interpolate(&repeated, &InterpOptions::default()).unwrap(), [one[0], [2.0; 6]]);
+    assert_eq!(interpolate(&repeated, &InterpOptions::default(), &mut Job::unattended()).unwrap(), [one[0], [2.0; 6]]);
+}
+
+/// The interpolation problem behind an error.
+fn problem<T: std::fmt::Debug>(result: Result<T, PlanError>) -> InterpError {
+    match result {
+        Err(PlanError::Interp(e)) => e,
+        other => panic!("expected an interpolation error, got {other:?}"),
+    }
 }
 
 #[test]
 fn errors() {
     let none: [[f64; 6]; 0] = [];
-    assert_eq!(interpolate(&none, &InterpOptions::default()), Err(InterpError::NoViaPoints));
+    let job = || Job::unattended();
+    assert_eq!(problem(interpolate(&none, &InterpOptions::default(), &mut job())), InterpError::NoViaPoints);
     for speed in [0, 11] {
         let options = InterpOptions { speed, ..InterpOptions::default() };
-        assert_eq!(interpolate(&TABLE_5_8, &options), Err(InterpError::Speed { speed }));
+        assert_eq!(problem(interpolate(&TABLE_5_8, &options, &mut job())), InterpError::Speed { speed });
     }
     for step in [0.0, -1.0, f64::NAN, f64::INFINITY] {
         let options = InterpOptions { full_speed_step_deg: step, ..InterpOptions::default() };
-        assert!(matches!(interpolate(&TABLE_5_8, &options), Err(InterpError::Step { .. })), "{step}");
+        assert!(matches!(problem(interpolate(&TABLE_5_8, &options, &mut job())), InterpError::Step { .. }), "{step}");
     }
     let tiny = InterpOptions { speed: 1, full_speed_step_deg: 1e-9 };
-    assert!(matches!(interpolate(&TABLE_5_8, &tiny), Err(InterpError::TooManyPoints { .. })));
+    assert!(matches!(problem(interpolate(&TABLE_5_8, &tiny, &mut job())), InterpError::TooManyPoints { .. }));
     let mut bad = TABLE_5_8;
     bad[2][3] = f64::NAN;
     assert!(matches!(
-        interpolate(&bad, &InterpOptions::default()),
-        Err(InterpError::NonFinite { point: 3, joint: 4, .. })
+        problem(interpolate(&bad, &InterpOptions::default(), &mut job())),
+        InterpError::NonFinite { point: 3, joint: 4, .. }
     ));
-    assert!(matches!(filter(&bad, Filter::default()), Err(InterpError::NonFinite { point: 3, joint: 4, .. })));
+    assert!(matches!(problem(filter(&bad, Filter::default())), InterpError::NonFinite { point: 3, joint: 4, .. }));
     for a in [0, MAX_WINDOW + 1] {
-        assert_eq!(filter(&TABLE_5_8, Filter::Triangular { a }), Err(InterpError::Window { a }));
-        assert_eq!(filter(&TABLE_5_8, Filter::Rectangular { a }), Err(InterpError::Window { a }));
+        assert_eq!(problem(filter(&TABLE_5_8, Filter::Triangular { a })), InterpError::Window { a });
+        assert_eq!(problem(filter(&TABLE_5_8, Filter::Rectangular { a })), InterpError::Window { a });
     }
     assert_eq!(filter(&TABLE_5_8, Filter::None).unwrap(), TABLE_5_8);
+}
+
+#[test]
+fn an_interpolation_too_big_for_its_job_is_refused_before_it_starts() {
+    let small = Limits { max_points: 100, ..Limits::default() };
+    let mut job = Job::new(small, CancelToken::new(), |_| std::ops::ControlFlow::Continue(()));
+    let e = interpolate(&TABLE_5_8, &table_5_9_options(), &mut job).unwrap_err();
+    assert!(matches!(e, PlanError::Stopped(Stop::PointLimit { limit: 100 })), "{e:?}");
 }

@@ -19,12 +19,14 @@ fn every_example_task_loads() {
         files.sort();
         for file in files {
             let task = Task::from_file(&file).unwrap_or_else(|e| panic!("{}: {e}", file.display()));
-            let robot = task.load_robot().unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+            let robot = task
+                .load_robot_from(&trajeto_io::Disk::unbounded(), "task")
+                .unwrap_or_else(|e| panic!("{}: {e}", file.display()));
             let mut from = robot.tcp_pose(&robot.joints_from_deg(&task.start_deg).unwrap()).position_mm;
             for (i, s) in task.segments.iter().enumerate() {
-                PositionPath::new(&s.path, from, s.target.position_mm)
+                PositionPath::new(&s.path, from, s.target().position_mm)
                     .unwrap_or_else(|e| panic!("{} segment {}: {e}", file.display(), i + 1));
-                from = s.target.position_mm;
+                from = s.target().position_mm;
             }
             if let Some(cell) = &task.cell {
                 assert!(cell.exists(), "{}: cell {} missing", file.display(), cell.display());

@@ -6,9 +6,10 @@
 use std::path::PathBuf;
 
 use nalgebra::Vector3;
+use trajeto_io::Disk;
 use trajeto_kin::{JointVector, Pose, Robot, pose_error};
 use trajeto_plan::path::{PathKind, PositionPath};
-use trajeto_plan::{Parameters, Plan, PlanOptions, Task, plan};
+use trajeto_plan::{Cause, Job, Parameters, Plan, PlanOptions, Segment, Task, plan};
 
 fn load(dir: &str, name: &str) -> Task {
     Task::from_file(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(dir).join(name))
@@ -20,7 +21,7 @@ fn deviations(robot: &Robot, task: &Task, result: &Plan) -> Vec<(bool, f64)> {
     let mut from: Pose = robot.tcp_pose(&robot.joints_from_deg(&task.start_deg).expect("start joints"));
     let mut out = Vec::new();
     for (segment, outcome) in task.segments.iter().zip(&result.segments) {
-        let (a, b) = (from.position_mm, segment.target.position_mm);
+        let (a, b) = (from.position_mm, segment.target().position_mm);
         let points: &[JointVector] = &result.points[outcome.first_point - 1..outcome.last_point];
         let curved = !matches!(segment.path, PathKind::Linear);
         let samples: Vec<Vector3<f64>> = if curved {
@@ -49,7 +50,7 @@ fn deviations(robot: &Robot, task: &Task, result: &Plan) -> Vec<(bool, f64)> {
             })
             .fold(0.0, f64::max);
         out.push((curved, worst));
-        from = segment.target;
+        from = segment.target();
     }
     out
 }
@@ -59,11 +60,11 @@ fn check(dir: &str, name: &str, parameters: Option<Parameters>) {
     if let Some(p) = parameters {
         task.parameters = p;
         for s in &mut task.segments {
-            s.parameters = p;
+            *s = Segment::new(s.to, s.path);
         }
     }
-    let robot = task.load_robot().expect("robot");
-    let result = plan(&robot, &task, &PlanOptions::default(), &mut |_, _| {}).expect("plan");
+    let robot = task.load_robot_from(&Disk::unbounded(), name).expect("robot");
+    let result = plan(&robot, &task, &PlanOptions::default(), &mut Job::unattended()).expect("plan");
     assert!(result.complete(), "{name}: {:?}", result.failure);
     for (seg, (curved, worst)) in result.segments.iter().zip(deviations(&robot, &task, &result)) {
         let limit = if curved { 5.0 } else { 1.0 };
@@ -76,7 +77,7 @@ fn check(dir: &str, name: &str, parameters: Option<Parameters>) {
             seg.max_path_deviation_mm
         );
         let (e_pos, e_rot) = pose_error(&seg.reached, &seg.target);
-        let p = task.segments[seg.index - 1].parameters;
+        let p = task.segments[seg.index - 1].parameters(&task.parameters);
         assert!(
             e_pos <= p.position_tolerance_mm && e_rot.to_degrees() <= p.orientation_tolerance_deg,
             "{name} segment {}",
@@ -107,18 +108,32 @@ fn chapter_5_tasks_stay_on_their_paths_with_the_default_generator() {
 fn unreachable_target_stops_the_task_and_keeps_the_trajectory_so_far() {
     let mut task = load("chapter5", "sim01.toml");
     task.parameters = Parameters::default();
-    let mut far = task.segments[0].clone();
-    far.target = Pose::from_xyz_rpy(2500.0, 0.0, 1000.0, 0.0, 0.0, 0.0);
-    far.target_xyz_rpy = [2500.0, 0.0, 1000.0, 0.0, 0.0, 0.0];
-    far.parameters = Parameters::default();
-    task.segments[0].parameters = Parameters::default();
-    task.segments.push(far);
+    task.segments[0] = Segment::new(task.segments[0].to, PathKind::Linear);
+    task.segments.push(Segment::new([2500.0, 0.0, 1000.0, 0.0, 0.0, 0.0], PathKind::Linear));
     let robot = Robot::builtin("manutec-r3").unwrap();
-    let result = plan(&robot, &task, &PlanOptions::default(), &mut |_, _| {}).unwrap();
+    let result = plan(&robot, &task, &PlanOptions::default(), &mut Job::unattended()).unwrap();
     let failure = result.failure.as_ref().expect("the second segment cannot be completed");
     assert_eq!(failure.segment, 2);
+    // (2500, 0, 1000) is 2500 mm from the shoulder at (0, 0, 665) in x and 335 in z; the
+    // arm stretched out reaches 500 + 730 + 100 = 1330 mm.
+    let Cause::BeyondReach { distance_mm } = failure.cause else { panic!("{failure:?}") };
+    assert!((distance_mm - (2500f64.hypot(335.0) - 1330.0)).abs() < 1e-6, "{distance_mm}");
     assert!(failure.position_error_mm > 0.5 || failure.orientation_error_deg > 0.1, "{failure:?}");
     assert!(failure.remaining_mm > 1000.0, "{failure:?}");
     assert!(result.segments[0].converged && !result.segments[1].converged);
     assert_eq!(result.points.len(), result.segments[1].last_point);
+}
+
+/// A target within reach whose path runs into a joint limit says which joint holds it.
+#[test]
+fn a_binding_joint_limit_is_named() {
+    let mut task = load("chapter5", "sim01.toml");
+    task.parameters = Parameters::default();
+    task.segments = vec![Segment::new([1019.2, -238.8, 1410.8, 11.0, -21.0, -31.0], PathKind::Linear)];
+    task.start_deg = [-16.5328, -12.9498, 52.5688, -40.9084, -27.9291, 81.1520];
+    let robot = Robot::builtin("manutec-r3").unwrap();
+    let result = plan(&robot, &task, &PlanOptions::default(), &mut Job::unattended()).unwrap();
+    let failure = result.failure.as_ref().expect("joint 2's −20° stops it");
+    assert_eq!(failure.cause, Cause::JointLimits { joints: vec![2] }, "{failure:?}");
+    assert!(failure.cause.to_string().contains("J2"));
 }

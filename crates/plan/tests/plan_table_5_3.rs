@@ -27,8 +27,8 @@ fn table_5_3_final_joints() {
     let mut worst = 0.0f64;
     for (file, expected) in ROWS {
         let task = Task::from_file(example(file)).unwrap();
-        let robot = task.load_robot().unwrap();
-        let result = plan(&robot, &task, &PlanOptions::default(), &mut |_, _| {}).unwrap();
+        let robot = task.load_robot_from(&trajeto_io::Disk::unbounded(), "task").unwrap();
+        let result = plan(&robot, &task, &PlanOptions::default(), &mut trajeto_plan::Job::unattended()).unwrap();
         assert!(result.complete(), "{file}: {:?}", result.failure);
         for (seg, want) in result.segments.iter().zip(expected.iter()) {
             let got = seg.final_q.map(f64::to_degrees);
@@ -72,12 +72,10 @@ fn table_5_3_with_the_default_generator() {
     for (file, expected) in ROWS.iter().filter(|(f, _)| *f != "sim10.toml") {
         let mut task = Task::from_file(example(file)).unwrap();
         let defaults = Parameters::default();
-        for s in &mut task.segments {
-            s.parameters.orientation = defaults.orientation;
-            s.parameters.max_step_deg = defaults.max_step_deg;
-        }
-        let robot = task.load_robot().unwrap();
-        let result = plan(&robot, &task, &PlanOptions::default(), &mut |_, _| {}).unwrap();
+        task.parameters.orientation = defaults.orientation;
+        task.parameters.max_step_deg = defaults.max_step_deg;
+        let robot = task.load_robot_from(&trajeto_io::Disk::unbounded(), "task").unwrap();
+        let result = plan(&robot, &task, &PlanOptions::default(), &mut trajeto_plan::Job::unattended()).unwrap();
         assert!(result.complete(), "{file}: {:?}", result.failure);
         for (seg, want) in result.segments.iter().zip(expected.iter()) {
             let got = seg.final_q.map(f64::to_degrees);

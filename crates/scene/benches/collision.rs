@@ -28,7 +28,7 @@ fn cell(n: usize) -> (Robot, Cell) {
 fn scattered(n: usize) -> (Robot, Cell) {
     let mut rng = ChaCha8Rng::seed_from_u64(42);
     let mut cell = Cell::empty("manutec-r3");
-    cell.tcp = Pose::from_translation(0.0, 0.0, 120.0);
+    cell.mounting.tool = Pose::from_translation(0.0, 0.0, 120.0);
     let pin = Object::primitive("Pino", Shape::Cylinder { radius_mm: 5.0, height_mm: 120.0 }, Placement::IDENTITY);
     cell.objects.push(CellObject { role: Role::Tool, object: pin, mount: Pose::IDENTITY });
     for i in 0..n {

@@ -48,7 +48,7 @@ pub(crate) fn default_probes(shape: &Shape) -> (Vec<Vector3<f64>>, f64) {
 /// The robot's body parts, in description order.
 pub(crate) fn robot_solids(robot: &Robot) -> Vec<MovingSolid> {
     robot
-        .body
+        .body()
         .iter()
         .map(|part| {
             let shape = Shape::from(part.shape);

@@ -35,12 +35,15 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 use toml::Spanned;
-use trajeto_kin::{Pose, Robot};
+use trajeto_io::{Disk, LineIndex, Source, TEXT_FILE_LIMIT, decode_utf8, find, parent_dir, toml_problem};
+use trajeto_kin::{Mounting, Pose, Robot};
 
-use trajeto_kin::source::{line_column, toml_error_position};
-
-use crate::def_file::{read_def, resolve_file};
+use crate::def_file::{MAX_PARTS, read_def_from};
+use crate::error::CellProblem;
 use crate::{Object, Placement, SceneError, Shape};
+
+/// Most entries (top-level objects) a cell file may have.
+pub const MAX_CELL_ENTRIES: usize = 1_000;
 
 /// What an object is for in the cell.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -71,7 +74,7 @@ impl Role {
 }
 
 /// One object of a cell.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CellObject {
     pub role: Role,
     pub object: Object,
@@ -80,34 +83,35 @@ pub struct CellObject {
     pub mount: Pose,
 }
 
-/// A robot's work cell.
-#[derive(Debug, Clone, PartialEq)]
+/// A robot's work cell. In JSON it is the resolved cell: every object with its parts, as the
+/// console draws it (the TOML file's `file` entries read in).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Cell {
     /// The file the cell was read from, if any.
     pub file: Option<PathBuf>,
-    /// A built-in robot name, or the path of a description file.
-    pub robot: String,
-    /// World from robot base: the thesis's base correction (`Rta`, `Vta`).
-    pub base: Pose,
-    /// Flange to tool centre point; the tool object defines it.
-    pub tcp: Pose,
+    /// A built-in robot name, or the path of a description file; `None` for a scene of
+    /// objects alone (a `.def` file).
+    pub robot: Option<String>,
+    /// The base correction (`Rta`, `Vta`: world from robot base) and the tool centre point
+    /// (flange to TCP, the file's `tcp`).
+    pub mounting: Mounting,
     /// At most one module, tool and mobile base; any number of panels and obstacles.
     pub objects: Vec<CellObject>,
 }
 
-/// The cell files a legacy `.ref` header names (Annex XI.6); `NULO____` means none.
+/// The cell files a legacy `.ref` header names (Annex XI.6); `None` or `NULO____` means none.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct LegacyCellNames {
     /// "modulo de atuacao".
-    pub module: String,
+    pub module: Option<String>,
     /// "painel".
-    pub panel: String,
+    pub panel: Option<String>,
     /// "arquivo obstaculos".
-    pub obstacles: String,
+    pub obstacles: Option<String>,
     /// "nome da ferramenta".
-    pub tool: String,
+    pub tool: Option<String>,
     /// "base movel".
-    pub mobile_base: String,
+    pub mobile_base: Option<String>,
 }
 
 /// True for the legacy word for "none": `NULO` followed by any underscores, or a blank.
@@ -120,67 +124,82 @@ pub fn is_legacy_none(name: &str) -> bool {
 impl Cell {
     /// A cell with a robot and nothing around it.
     pub fn empty(robot: impl Into<String>) -> Self {
-        Self { file: None, robot: robot.into(), base: Pose::IDENTITY, tcp: Pose::IDENTITY, objects: Vec::new() }
+        Self { file: None, robot: Some(robot.into()), mounting: Mounting::default(), objects: Vec::new() }
     }
 
-    /// Reads a cell file.
+    /// A scene of one object (a `.def` file) as an obstacle, with no robot.
+    pub fn of_object(object: Object) -> Self {
+        let objects = vec![CellObject { role: Role::Obstacle, object, mount: Pose::IDENTITY }];
+        Self { file: None, robot: None, mounting: Mounting::default(), objects }
+    }
+
+    /// Reads a cell file from disk.
     pub fn load(path: impl AsRef<Path>) -> Result<Cell, SceneError> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| SceneError::Io { file: path.display().to_string(), reason: e.to_string() })?;
-        Self::from_toml_str(&text, path)
+        Self::load_from(&Disk::unbounded(), path.as_ref())
     }
 
-    /// Parses a cell; `path` names it in errors and files are found relative to its directory.
+    /// Reads a cell file and the files it names through `source`.
+    pub fn load_from(source: &dyn Source, path: &Path) -> Result<Cell, SceneError> {
+        let text = decode_utf8(source.read(path, TEXT_FILE_LIMIT)?, path)?;
+        Self::parse(source, &text, path)
+    }
+
+    /// Parses a cell; `path` names it in errors and its files are looked up on disk relative
+    /// to its directory.
     pub fn from_toml_str(text: &str, path: impl AsRef<Path>) -> Result<Cell, SceneError> {
-        let path = path.as_ref();
+        Self::parse(&Disk::unbounded(), text, path.as_ref())
+    }
+
+    /// Parses a cell whose files are read through `source`.
+    pub fn parse(source: &dyn Source, text: &str, path: &Path) -> Result<Cell, SceneError> {
         let file = path.display().to_string();
         let raw: format::CellFile = toml::from_str(text).map_err(|e| {
-            let (line, column) = toml_error_position(text, &e);
-            SceneError::Cell { file: file.clone(), line, column, message: e.message().to_string() }
+            let (line, column, message) = toml_problem(text, &e);
+            SceneError::CellSyntax { file: file.clone(), line, column, message }
         })?;
-        format::Context { text, path, dir: path.parent().unwrap_or(Path::new(".")) }.cell(raw)
+        format::Context { source, text, lines: LineIndex::new(text), path, dir: parent_dir(path), parts: 0 }.cell(raw)
     }
 
-    /// The cell a legacy `.ref` header names, with its files looked up in `dir` (without
-    /// regard to case, `.def` optional). The header's "correcao posicionamento" file is not
-    /// read: set [`Cell::base`] from it.
-    pub fn from_legacy_names(robot: &str, names: &LegacyCellNames, dir: impl AsRef<Path>) -> Result<Cell, SceneError> {
-        let dir = dir.as_ref();
+    /// The cell a legacy `.ref` header names, its files looked up in `dir` (without regard to
+    /// case, `.def` optional). The header's "correcao posicionamento" file is not read: set
+    /// [`Cell::mounting`] from it.
+    pub fn from_legacy_names(
+        source: &dyn Source,
+        robot: &str,
+        names: &LegacyCellNames,
+        dir: &Path,
+    ) -> Result<Cell, SceneError> {
         let mut cell = Cell::empty(robot);
         let roles = [
-            (Role::Module, &names.module),
-            (Role::Panel, &names.panel),
-            (Role::Obstacle, &names.obstacles),
-            (Role::Tool, &names.tool),
-            (Role::MobileBase, &names.mobile_base),
+            (Role::Module, "module", &names.module),
+            (Role::Panel, "panel", &names.panel),
+            (Role::Obstacle, "obstacles", &names.obstacles),
+            (Role::Tool, "tool", &names.tool),
+            (Role::MobileBase, "mobile base", &names.mobile_base),
         ];
-        for (role, name) in roles {
-            if is_legacy_none(name) {
-                continue;
-            }
-            let path = resolve_file(dir, name, Some("DEF")).ok_or_else(|| SceneError::Io {
-                file: dir.join(name.trim()).display().to_string(),
-                reason: "no such definition file (names are matched without regard to case, .def optional)".into(),
+        for (role, slot, name) in roles {
+            let Some(name) = name.as_deref().filter(|n| !is_legacy_none(n)) else { continue };
+            let path = find(source, dir, name, Some("DEF")).ok_or_else(|| SceneError::MissingHeaderFile {
+                slot,
+                name: trajeto_io::excerpt(name),
+                dir: dir.display().to_string(),
             })?;
-            let mut object = read_def(&path)?;
+            let mut object = read_def_from(source, &path)?;
             object.provenance.def_name = Some(name.trim().to_string());
             cell.objects.push(CellObject { role, object, mount: Pose::IDENTITY });
         }
         Ok(cell)
     }
 
-    /// The cell's robot, loaded, with the cell's base correction and tool centre point.
+    /// The cell's robot loaded from disk, with the cell's mounting.
     pub fn robot(&self) -> Result<Robot, SceneError> {
-        let mut robot = Robot::load(&self.robot)?;
-        self.apply_to(&mut robot);
-        Ok(robot)
+        self.robot_from(&Disk::unbounded())
     }
 
-    /// Sets the robot's base and tool poses from the cell.
-    pub fn apply_to(&self, robot: &mut Robot) {
-        robot.base = self.base;
-        robot.tool = self.tcp;
+    /// The cell's robot read through `source`, with the cell's mounting.
+    pub fn robot_from(&self, source: &dyn Source) -> Result<Robot, SceneError> {
+        let name = self.robot.as_deref().ok_or(SceneError::NoRobot)?;
+        Ok(Robot::load_from(source, name)?.with_mounting(self.mounting))
     }
 
     /// The objects with this role.
@@ -227,61 +246,86 @@ mod format {
     }
 
     pub(super) struct Context<'a> {
+        pub source: &'a dyn Source,
         pub text: &'a str,
+        pub lines: LineIndex,
         pub path: &'a Path,
         pub dir: &'a Path,
+        /// Primitives so far, against [`MAX_PARTS`].
+        pub parts: usize,
     }
 
     impl Context<'_> {
-        fn error(&self, offset: usize, message: String) -> SceneError {
-            let (line, column) = line_column(self.text, offset);
-            SceneError::Cell { file: self.path.display().to_string(), line, column, message }
+        fn error(&self, offset: usize, problem: CellProblem) -> SceneError {
+            let (line, column) = self.lines.line_column(self.text, offset);
+            SceneError::Cell { file: self.path.display().to_string(), line, column, problem }
         }
 
-        pub(super) fn cell(&self, raw: CellFile) -> Result<Cell, SceneError> {
-            for (what, v) in [("base", raw.base), ("tcp", raw.tcp)] {
-                if v.iter().any(|x| !x.is_finite()) {
-                    return Err(self.error(0, format!("`{what}` must be six finite numbers")));
+        fn count(&mut self, parts: usize, offset: usize) -> Result<(), SceneError> {
+            self.parts += parts;
+            if self.parts > MAX_PARTS {
+                let line = self.lines.line_column(self.text, offset).0;
+                return Err(SceneError::TooManyParts { file: self.path.display().to_string(), line, limit: MAX_PARTS });
+            }
+            Ok(())
+        }
+
+        pub(super) fn cell(mut self, raw: CellFile) -> Result<Cell, SceneError> {
+            for (field, v) in [("base", raw.base), ("tcp", raw.tcp)] {
+                if let Some((_, value, range)) = Placement::from_array(v).invalid_value() {
+                    return Err(self.error(0, CellProblem::OutOfRange { field, value, range }));
                 }
             }
-            let robot = if Robot::builtin_names().any(|n| n.eq_ignore_ascii_case(&raw.robot)) {
-                raw.robot
-            } else {
+            let robot = if Robot::names_a_file(&raw.robot) && Path::new(&raw.robot).is_relative() {
                 self.dir.join(&raw.robot).display().to_string()
+            } else {
+                raw.robot
             };
-            let mut objects = Vec::new();
             let singles = [(Role::Module, raw.module), (Role::Tool, raw.tool), (Role::MobileBase, raw.mobile_base)];
-            let entries = singles
+            let entries: Vec<(Role, Spanned<Entry>)> = singles
                 .into_iter()
                 .filter_map(|(role, e)| e.map(|e| (role, e)))
                 .chain(raw.panel.into_iter().map(|e| (Role::Panel, e)))
-                .chain(raw.obstacle.into_iter().map(|e| (Role::Obstacle, e)));
+                .chain(raw.obstacle.into_iter().map(|e| (Role::Obstacle, e)))
+                .collect();
+            if entries.len() > MAX_CELL_ENTRIES {
+                let offset = entries[MAX_CELL_ENTRIES].1.span().start;
+                return Err(self.error(offset, CellProblem::TooManyEntries { limit: MAX_CELL_ENTRIES }));
+            }
+            let mut objects = Vec::with_capacity(entries.len());
             for (role, entry) in entries {
-                let (object, mount) = self.top_object(entry)?;
+                let (object, mount) = self.top_object(role, entry)?;
                 objects.push(CellObject { role, object, mount });
             }
             objects.sort_by_key(|o| o.role);
             Ok(Cell {
                 file: Some(self.path.to_path_buf()),
-                robot,
-                base: Pose::from_array(raw.base),
-                tcp: Pose::from_array(raw.tcp),
+                robot: Some(robot),
+                mounting: Mounting { base: Pose::from_array(raw.base), tool: Pose::from_array(raw.tcp) },
                 objects,
             })
         }
 
         /// A top-level entry: a file keeps its own placement and gets `pose` as its mount.
-        fn top_object(&self, entry: Spanned<Entry>) -> Result<(Object, Pose), SceneError> {
+        fn top_object(&mut self, role: Role, entry: Spanned<Entry>) -> Result<(Object, Pose), SceneError> {
             let start = entry.span().start;
             let pose = self.pose(&entry, start)?;
             let e = entry.into_inner();
             if let Some(file) = &e.file {
                 if e.shape.is_some() || !e.part.is_empty() {
-                    return Err(self.error(start, "give one of `file`, `shape` or `part`, not several".into()));
+                    return Err(self.error(start, CellProblem::SeveralKinds));
                 }
-                let path = resolve_file(self.dir, file, Some("DEF"))
-                    .ok_or_else(|| self.error(start, format!("definition file `{file}` not found")))?;
-                let mut object = read_def(&path)?;
+                let name = trajeto_io::excerpt(file);
+                let path = find(self.source, self.dir, file, Some("DEF"))
+                    .ok_or_else(|| self.error(start, CellProblem::MissingFile { name: name.clone() }))?;
+                let mut object = read_def_from(self.source, &path).map_err(|source| SceneError::Entry {
+                    file: self.path.display().to_string(),
+                    line: self.lines.line_column(self.text, start).0,
+                    role: role.name(),
+                    name,
+                    source: Box::new(source),
+                })?;
+                self.count(object.primitive_count(), start)?;
                 object.provenance.def_name = Some(file.clone());
                 if let Some(name) = e.name {
                     object.name = name;
@@ -293,21 +337,20 @@ mod format {
 
         fn pose(&self, entry: &Spanned<Entry>, start: usize) -> Result<Placement, SceneError> {
             let placement = Placement::from_array(entry.get_ref().pose.unwrap_or_default());
-            if !placement.is_finite() {
-                return Err(self.error(start, "`pose` must be six finite numbers".into()));
+            if let Some((_, value, range)) = placement.invalid_value() {
+                return Err(self.error(start, CellProblem::OutOfRange { field: "pose", value, range }));
             }
             Ok(placement)
         }
 
-        fn inline(&self, e: Entry, start: usize, placement: Placement) -> Result<Object, SceneError> {
+        fn inline(&mut self, e: Entry, start: usize, placement: Placement) -> Result<Object, SceneError> {
             let object = match (e.shape, e.part.is_empty(), &e.file) {
-                (_, _, Some(_)) => return Err(self.error(start, "`file` is only allowed in a top-level entry".into())),
+                (_, _, Some(_)) => return Err(self.error(start, CellProblem::NestedFile)),
                 (Some(shape), true, None) => {
-                    if let Some((field, value)) = shape.invalid_dimension() {
-                        return Err(
-                            self.error(start, format!("{field} must be a finite, non-negative number, found {value}"))
-                        );
+                    if let Some((field, value, range)) = shape.invalid_dimension() {
+                        return Err(self.error(start, CellProblem::OutOfRange { field, value, range }));
                     }
+                    self.count(1, start)?;
                     Object::primitive(
                         e.name.unwrap_or_else(|| format!("{:?}", shape.kind()).to_lowercase()),
                         shape,
@@ -323,12 +366,10 @@ mod format {
                     }
                     Object::group(e.name.unwrap_or_else(|| "group".into()), placement, children)
                 }
-                (Some(_), false, None) => {
-                    return Err(self.error(start, "give one of `shape` or `part`, not both".into()));
-                }
-                (None, true, None) => return Err(self.error(start, "an object needs `file`, `shape` or `part`".into())),
+                (Some(_), false, None) => return Err(self.error(start, CellProblem::SeveralKinds)),
+                (None, true, None) => return Err(self.error(start, CellProblem::NoKind)),
             };
-            Ok(object.with_provenance(self.path, line_column(self.text, start).0))
+            Ok(object.with_provenance(self.path, self.lines.line_column(self.text, start).0))
         }
     }
 }
@@ -362,7 +403,7 @@ shape = { cylinder = { radius_mm = 30, height_mm = 700 } }
     #[test]
     fn reads_inline_objects_by_role() {
         let cell = Cell::from_toml_str(CELL, "/tmp/c.toml").unwrap();
-        assert_eq!(cell.robot, "manutec-r3");
+        assert_eq!(cell.robot.as_deref(), Some("manutec-r3"));
         assert_eq!(cell.objects.len(), 2);
         let tool = cell.tool().unwrap();
         assert_eq!((tool.object.name.as_str(), tool.object.provenance.line), ("Pino", 6));
@@ -371,15 +412,15 @@ shape = { cylinder = { radius_mm = 30, height_mm = 700 } }
         assert_eq!(parts[0].name, "Tampo");
         assert_eq!(parts[1].provenance.line, 17, "the line of its table header");
         let robot = cell.robot().unwrap();
-        assert_eq!(robot.tool.xyz(), [0.0, 0.0, 120.0]);
-        assert_eq!(robot.base.xyz(), [10.0, 0.0, 0.0]);
+        assert_eq!(robot.mounting().tool.xyz(), [0.0, 0.0, 120.0]);
+        assert_eq!(robot.mounting().base.xyz(), [10.0, 0.0, 0.0]);
     }
 
     #[test]
     fn unknown_field_has_line_and_column() {
         let text = CELL.replace("name = \"Mesa\"", "nome = \"Mesa\"");
         let e = Cell::from_toml_str(&text, "c.toml").unwrap_err();
-        let SceneError::Cell { line, column, message, .. } = &e else { panic!("{e:?}") };
+        let SceneError::CellSyntax { line, column, message, .. } = &e else { panic!("{e:?}") };
         assert_eq!((*line, *column), (11, 1), "{message}");
         assert!(message.contains("nome"), "{message}");
     }
@@ -388,24 +429,30 @@ shape = { cylinder = { radius_mm = 30, height_mm = 700 } }
     fn an_entry_needs_exactly_one_kind() {
         let text = CELL.replace("name = \"Pino\"\n", "name = \"Pino\"\nfile = \"x.def\"\n");
         let e = Cell::from_toml_str(&text, "c.toml").unwrap_err();
-        assert!(matches!(&e, SceneError::Cell { line: 6, message, .. } if message.contains("not several")), "{e:?}");
+        assert!(matches!(&e, SceneError::Cell { line: 6, problem: CellProblem::SeveralKinds, .. }), "{e:?}");
         let text = CELL.replace("shape = { cylinder = { radius_mm = 4, height_mm = 120 } }\n", "");
         let e = Cell::from_toml_str(&text, "c.toml").unwrap_err();
-        assert!(matches!(&e, SceneError::Cell { line: 6, message, .. } if message.contains("needs")), "{e:?}");
+        assert!(matches!(&e, SceneError::Cell { line: 6, problem: CellProblem::NoKind, .. }), "{e:?}");
     }
 
     #[test]
     fn negative_inline_dimension_is_an_error() {
         let text = CELL.replace("radius_mm = 30", "radius_mm = -30");
         let e = Cell::from_toml_str(&text, "c.toml").unwrap_err();
-        assert!(matches!(&e, SceneError::Cell { line: 17, message, .. } if message.contains("radius")), "{e:?}");
+        assert!(
+            matches!(&e, SceneError::Cell { line: 17, problem: CellProblem::OutOfRange { field: "radius", .. }, .. }),
+            "{e:?}"
+        );
     }
 
     #[test]
     fn missing_file_names_the_entry() {
         let text = "robot = \"kraft\"\n[[panel]]\nfile = \"NADA.DEF\"\n";
         let e = Cell::from_toml_str(text, "/nonexistent/c.toml").unwrap_err();
-        assert!(matches!(&e, SceneError::Cell { line: 2, message, .. } if message.contains("NADA.DEF")), "{e:?}");
+        assert!(
+            matches!(&e, SceneError::Cell { line: 2, problem: CellProblem::MissingFile { name }, .. } if name == "NADA.DEF"),
+            "{e:?}"
+        );
     }
 
     #[test]
@@ -413,17 +460,45 @@ shape = { cylinder = { radius_mm = 30, height_mm = 700 } }
         let dir = tempfile::tempdir().unwrap();
         std::fs::write(dir.path().join("PINO.DEF"), "-- Pino\nSPHERE\n0\n0\n0\n0\n0\n0\n5\n").unwrap();
         let names = LegacyCellNames {
-            module: "NULO____".into(),
-            panel: "nulo".into(),
-            obstacles: String::new(),
-            tool: "pino".into(),
-            mobile_base: "NULO____".into(),
+            module: Some("NULO____".into()),
+            panel: Some("nulo".into()),
+            obstacles: None,
+            tool: Some("pino".into()),
+            mobile_base: None,
         };
-        let cell = Cell::from_legacy_names("manutec-r3", &names, dir.path()).unwrap();
+        let disk = Disk::unbounded();
+        let cell = Cell::from_legacy_names(&disk, "manutec-r3", &names, dir.path()).unwrap();
         assert_eq!(cell.objects.len(), 1);
         assert_eq!(cell.tool().unwrap().object.name, "Pino");
-        let names = LegacyCellNames { panel: "PAINEL99".into(), ..names };
-        assert!(matches!(Cell::from_legacy_names("manutec-r3", &names, dir.path()), Err(SceneError::Io { .. })));
+        let names = LegacyCellNames { panel: Some("PAINEL99".into()), ..names };
+        let e = Cell::from_legacy_names(&disk, "manutec-r3", &names, dir.path()).unwrap_err();
+        assert!(matches!(&e, SceneError::MissingHeaderFile { slot: "panel", .. }), "{e:?}");
+    }
+
+    #[test]
+    fn a_cell_is_read_from_memory_as_from_disk() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/cells");
+        let path = Path::new(dir).join("simulation3.toml");
+        let from_disk = Cell::load(&path).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let edited = text
+            .replace("file = \"thesis/PAINEL31.DEF\"", "file = \"thesis/PAINEL31.DEF\"\npose = [0, 0, 50, 0, 0, 0]");
+        let memory = trajeto_io::Memory::over(std::sync::Arc::new(Disk::unbounded())).with_file(&path, edited);
+        let from_memory = Cell::load_from(&memory, &path).unwrap();
+        assert_eq!(from_memory.objects.len(), from_disk.objects.len());
+        let panel = |c: &Cell| c.with_role(Role::Panel).nth(1).unwrap().mount.xyz();
+        assert_eq!(panel(&from_disk), [0.0, 0.0, 0.0]);
+        assert_eq!(panel(&from_memory), [0.0, 0.0, 50.0]);
+    }
+
+    #[test]
+    fn entries_are_bounded() {
+        let mut text = String::from("robot = \"kraft\"\n");
+        for _ in 0..=MAX_CELL_ENTRIES {
+            text.push_str("[[obstacle]]\nshape = { sphere = { radius_mm = 1 } }\n");
+        }
+        let e = Cell::from_toml_str(&text, "c.toml").unwrap_err();
+        assert!(matches!(&e, SceneError::Cell { problem: CellProblem::TooManyEntries { .. }, .. }), "{e:?}");
     }
 
     #[test]

@@ -23,7 +23,7 @@
 use std::ops::ControlFlow;
 use std::str::FromStr;
 
-use serde::{Serialize, Serializer};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use trajeto_kin::{DOF, JointVector, Pose, Robot};
 
 use crate::body::{MovingSolid, robot_solids, tool_solids};
@@ -122,6 +122,13 @@ impl Serialize for CollisionTest {
     }
 }
 
+impl<'de> Deserialize<'de> for CollisionTest {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(deserializer)?;
+        name.parse().map_err(serde::de::Error::custom)
+    }
+}
+
 /// A set of tests as bits.
 #[derive(Debug, Clone, Copy)]
 struct TestSet(u16);
@@ -136,15 +143,25 @@ impl TestSet {
 }
 
 /// A contact found by a test.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Contact {
     pub test: CollisionTest,
     /// What touches what: link names (`link3`), object part paths (`Painel5p/Painel_Vertical`);
     /// for `limits`, the joint and `min limit`, `max limit` or `not a number`.
     pub parts: [String; 2],
-    /// The exact engine's distance (≤ the safety margin), mm; `None` with the thesis's engine
-    /// and for `limits`.
+    /// The exact distance between the parts, mm (0 when they overlap); `None` for `limits`.
+    /// With the exact engine it is within the safety margin. With the thesis's engine it is
+    /// the exact verdict beside the envelopes' one: above the margin, the contact is the
+    /// envelopes' conservative alarm, not a real one.
     pub distance_mm: Option<f64>,
+}
+
+impl Contact {
+    /// True when the exact geometry confirms the contact within `safety_mm` (always for
+    /// `limits`).
+    pub fn is_real(&self, safety_mm: f64) -> bool {
+        self.distance_mm.is_none_or(|d| d <= safety_mm)
+    }
 }
 
 /// A static primitive of the cell, placed in the world.
@@ -235,7 +252,7 @@ impl Checker {
             moving.extend(tool_solids(tool));
         }
         let ignored =
-            |a: &str, b: &str| robot.ignore_pairs.iter().any(|(x, y)| (x == a && y == b) || (x == b && y == a));
+            |a: &str, b: &str| robot.ignore_pairs().iter().any(|(x, y)| (x == a && y == b) || (x == b && y == a));
         let self_pairs = (0..tool_start)
             .flat_map(|i| (i + 1..tool_start).map(move |j| (i, j)))
             .filter(|&(i, j)| moving[i].name != moving[j].name && !ignored(&moving[i].name, &moving[j].name))
@@ -333,7 +350,7 @@ impl Checker {
 
     fn name_of(&self, subject: Subject) -> &str {
         match subject {
-            Subject::Joint(index) => &self.robot.joints[index].name,
+            Subject::Joint(index) => &self.robot.joints()[index].name,
             Subject::Limit(what) => what,
             Subject::Moving(i) => &self.moving[i].name,
             Subject::Static(i) => &self.statics[i].name,
@@ -350,7 +367,7 @@ impl Checker {
         sink: &mut impl FnMut(Hit) -> ControlFlow<()>,
     ) -> ControlFlow<()> {
         if tests.has(CollisionTest::Limits) {
-            for (index, (joint, &v)) in self.robot.joints.iter().zip(q).enumerate().take(DOF) {
+            for (index, (joint, &v)) in self.robot.joints().iter().zip(q).enumerate().take(DOF) {
                 let what = if v.is_nan() {
                     "not a number"
                 } else if v < joint.min_rad {
@@ -412,34 +429,33 @@ impl Checker {
         ControlFlow::Continue(())
     }
 
-    /// `Some(distance)` when moving solids `i` and `j` are in contact.
+    /// `Some(exact distance)` when moving solids `i` and `j` are in contact.
     fn moving_pair(&self, body: &PosedBody, i: usize, j: usize, safety_mm: f64, engine: Engine) -> Option<Option<f64>> {
         if !body.envelopes[i].meets(&body.envelopes[j], safety_mm) {
             return None;
         }
         let (a, b) = (&self.moving[i].solid, &self.moving[j].solid);
         let (pa, pb) = (&body.poses[i], &body.poses[j]);
+        let exact = || a.distance_mm(pa, b, pb);
         match engine {
-            Engine::Thesis => a.meets_thesis(pa, b, pb, safety_mm).then_some(None),
-            Engine::Exact => Some(a.distance_mm(pa, b, pb)).filter(|d| *d <= safety_mm).map(Some),
+            Engine::Thesis => a.meets_thesis(pa, b, pb, safety_mm).then(|| Some(exact())),
+            Engine::Exact => Some(exact()).filter(|d| *d <= safety_mm).map(Some),
         }
     }
 
-    /// `Some(distance)` when moving solid `m` is in contact with static solid `s`.
+    /// `Some(exact distance)` when moving solid `m` is in contact with static solid `s`.
     fn static_pair(&self, body: &PosedBody, m: usize, s: usize, safety_mm: f64, engine: Engine) -> Option<Option<f64>> {
         let (mover, pose, fixed) = (&self.moving[m], &body.poses[m], &self.statics[s]);
-        match (engine, &fixed.plate) {
+        let exact = || mover.solid.distance_mm(pose, &fixed.solid, &fixed.pose);
+        let thesis_contact = match (engine, &fixed.plate) {
+            (Engine::Exact, _) => return Some(exact()).filter(|d| *d <= safety_mm).map(Some),
             (Engine::Thesis, Some(plate)) => {
                 let points = mover.probes_mm.iter().map(|p| pose.transform_point(p));
-                plate.touches(points, mover.surface_mm, safety_mm).then_some(None)
+                plate.touches(points, mover.surface_mm, safety_mm)
             }
-            (Engine::Thesis, None) => {
-                mover.solid.meets_thesis(pose, &fixed.solid, &fixed.pose, safety_mm).then_some(None)
-            }
-            (Engine::Exact, _) => {
-                Some(mover.solid.distance_mm(pose, &fixed.solid, &fixed.pose)).filter(|d| *d <= safety_mm).map(Some)
-            }
-        }
+            (Engine::Thesis, None) => mover.solid.meets_thesis(pose, &fixed.solid, &fixed.pose, safety_mm),
+        };
+        thesis_contact.then(|| Some(exact()))
     }
 }
 

@@ -1,16 +1,17 @@
 //! The compiled cell: the thesis's `.obs` (Annex VIII.3.2), here JSON. Every primitive
 //! placed in the world with its envelope, role, name and provenance, ready for a viewer.
 
-use crate::collide::plane::is_planar;
-use crate::number::{Number, triple};
-use crate::show::{Dims, PoseData};
-use crate::{Cell, Role, ShapeKind};
 use serde::{Deserialize, Serialize};
+use trajeto_kin::{Number, PoseData, triple};
+
+use crate::collide::plane::is_planar;
+use crate::show::Dims;
+use crate::{Cell, Role, ShapeKind};
 
 /// A compiled cell.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CompiledCell {
-    pub robot: String,
+    pub robot: Option<String>,
     /// World from robot base.
     pub base: PoseData,
     /// Flange to tool centre point.
@@ -81,8 +82,8 @@ impl Cell {
         }
         CompiledCell {
             robot: self.robot.clone(),
-            base: PoseData::from(&self.base),
-            tcp: PoseData::from(&self.tcp),
+            base: PoseData::from(&self.mounting.base),
+            tcp: PoseData::from(&self.mounting.tool),
             parts,
         }
     }

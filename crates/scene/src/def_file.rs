@@ -25,89 +25,48 @@
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
+use trajeto_io::{Disk, Memory, Outputs, Source, TEXT_FILE_LIMIT, decode_legacy, excerpt, find, parent_dir};
+
+use crate::shape::{ANGLE_RANGE, LENGTH_RANGE, MAX_DIMENSION_MM, MIN_RADIUS_MM, POSITION_RANGE, RADIUS_RANGE};
 use crate::{Object, ObjectKind, Placement, Provenance, SceneError, Shape};
+use trajeto_kin::MAX_COORDINATE_MM;
 
 /// Children a COMPOSE lists, used or `null;`.
 pub const COMPOSE_SLOTS: usize = 5;
 
-/// Parts a tree may expand to: a COMPOSE that names the same file in every slot, a few
-/// levels deep, would otherwise grow without bound.
-pub const MAX_PARTS: usize = 100_000;
+/// Primitives an object tree (or a cell) may hold: a COMPOSE that names the same file in every
+/// slot, a few levels deep, would otherwise grow without bound. The thesis's panels have a
+/// dozen.
+pub const MAX_PARTS: usize = 10_000;
 
-/// Reads a definition file and every file it includes. The file itself is also found
-/// without regard to case when its exact name does not exist.
+/// Reads a definition file from disk and every file it includes.
 pub fn read_def(path: impl AsRef<Path>) -> Result<Object, SceneError> {
-    let given = path.as_ref();
-    let def_name = given.file_name().map(|n| n.to_string_lossy().into_owned());
-    let found = match (given.exists(), given.parent(), &def_name) {
-        (false, Some(dir), Some(name)) => resolve_file(dir, name, None),
+    read_def_from(&Disk::unbounded(), path.as_ref())
+}
+
+/// Reads a definition file and every file it includes through `source`. The file itself is
+/// also found without regard to case when its exact name does not exist.
+pub fn read_def_from(source: &dyn Source, path: &Path) -> Result<Object, SceneError> {
+    let def_name = path.file_name().map(|n| n.to_string_lossy().into_owned());
+    let found = match (source.is_file(path), &def_name) {
+        (false, Some(name)) => find(source, parent_dir(path), name, None),
         _ => None,
     };
-    Reader::default().read_file(found.as_deref().unwrap_or(given), def_name, None)
+    Reader::new(source).read_file(found.as_deref().unwrap_or(path), def_name, None)
 }
 
-/// Parses the text of a definition file; `path` names it in errors and its directory is
-/// where children are looked up.
+/// Parses the text of a definition file; `path` names it in errors and its directory (on
+/// disk) is where children are looked up.
 pub fn read_def_str(text: &str, path: impl AsRef<Path>) -> Result<Object, SceneError> {
     let path = path.as_ref();
-    let def_name = path.file_name().map(|n| n.to_string_lossy().into_owned());
-    let mut reader = Reader::default();
-    reader.stack.push(identity_of(path));
-    reader.parse(text, path, def_name)
+    let source = Memory::over(Arc::new(Disk::unbounded())).with_file(path, text);
+    read_def_from(&source, path)
 }
 
-/// The file `name` in `dir`, found without regard to case (`Cilind_M.Def` finds
-/// `CILIND_M.DEF`). Both `/` and `\` separate directories. With `default_extension`, a name
-/// without an extension is also tried with it (`PAINEL31` finds `PAINEL31.DEF`).
-pub fn resolve_file(dir: &Path, name: &str, default_extension: Option<&str>) -> Option<PathBuf> {
-    let name = name.trim();
-    let found = resolve_case_insensitive(dir, name);
-    match (found, default_extension) {
-        (Some(p), _) => Some(p),
-        (None, Some(ext)) if Path::new(name).extension().is_none() => {
-            resolve_case_insensitive(dir, &format!("{name}.{ext}"))
-        }
-        (None, _) => None,
-    }
-}
-
-fn resolve_case_insensitive(dir: &Path, name: &str) -> Option<PathBuf> {
-    if name.is_empty() {
-        return None;
-    }
-    let mut at = if Path::new(name).is_absolute() { PathBuf::from("/") } else { dir.to_path_buf() };
-    for component in name.split(['/', '\\']).filter(|c| !c.is_empty() && *c != ".") {
-        if component == ".." {
-            at.push("..");
-            continue;
-        }
-        let exact = at.join(component);
-        if exact.exists() {
-            at = exact;
-            continue;
-        }
-        let entry = std::fs::read_dir(&at)
-            .ok()?
-            .filter_map(Result::ok)
-            .find(|e| e.file_name().to_string_lossy().eq_ignore_ascii_case(component))?;
-        at = entry.path();
-    }
-    at.is_file().then_some(at)
-}
-
-/// How a file is told apart from the others on the include stack.
-fn identity_of(path: &Path) -> PathBuf {
-    std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf())
-}
-
-fn decode(bytes: Vec<u8>) -> String {
-    let text = String::from_utf8(bytes).unwrap_or_else(|e| e.into_bytes().iter().map(|&b| char::from(b)).collect());
-    text.trim_end_matches('\u{1a}').to_string()
-}
-
-#[derive(Debug, Default)]
-struct Reader {
+struct Reader<'s> {
+    source: &'s dyn Source,
     /// Files being read, outermost first, to catch COMPOSE cycles.
     stack: Vec<PathBuf>,
     /// Files already read, so that a file named in many slots is parsed once.
@@ -115,7 +74,11 @@ struct Reader {
     parts: usize,
 }
 
-impl Reader {
+impl<'s> Reader<'s> {
+    fn new(source: &'s dyn Source) -> Self {
+        Self { source, stack: Vec::new(), done: HashMap::new(), parts: 0 }
+    }
+
     /// `included_at`: the parent file, line and name that included this file.
     fn read_file(
         &mut self,
@@ -123,33 +86,40 @@ impl Reader {
         def_name: Option<String>,
         included_at: Option<(&str, usize, &str)>,
     ) -> Result<Object, SceneError> {
-        let id = identity_of(path);
+        let id = self.source.identity(path);
+        let (parent_file, parent_line, child) = included_at.unwrap_or(("", 0, ""));
         if self.stack.contains(&id) {
-            let (file, line, child) = included_at.unwrap_or(("", 0, ""));
             let mut chain: Vec<String> = self.stack.iter().map(|p| display_name(p)).collect();
             chain.push(display_name(path));
-            return Err(SceneError::CompositeCycle { file: file.to_string(), line, child: child.to_string(), chain });
+            return Err(SceneError::CompositeCycle {
+                file: parent_file.to_string(),
+                line: parent_line,
+                child: child.to_string(),
+                chain,
+            });
         }
         if let Some(done) = self.done.get(&id) {
-            let count = done.primitive_count();
-            if self.parts + count > MAX_PARTS {
-                let (file, line, _) = included_at.unwrap_or(("", 0, ""));
-                return Err(SceneError::TooManyObjects { file: file.to_string(), line, limit: MAX_PARTS });
-            }
-            self.parts += count;
             let mut object = done.clone();
+            self.count(object.primitive_count(), parent_file, parent_line)?;
             object.provenance.def_name = def_name;
             return Ok(object);
         }
-        let bytes = std::fs::read(path)
-            .map_err(|e| SceneError::Io { file: path.display().to_string(), reason: e.to_string() })?;
+        let text = decode_legacy(self.source.read(path, TEXT_FILE_LIMIT)?);
         self.stack.push(id.clone());
-        let object = self.parse(&decode(bytes), path, def_name);
+        let object = self.parse(&text, path, def_name);
         self.stack.pop();
         if let Ok(object) = &object {
             self.done.insert(id, object.clone());
         }
         object
+    }
+
+    fn count(&mut self, parts: usize, file: &str, line: usize) -> Result<(), SceneError> {
+        self.parts += parts;
+        if self.parts > MAX_PARTS {
+            return Err(SceneError::TooManyParts { file: file.to_string(), line, limit: MAX_PARTS });
+        }
+        Ok(())
     }
 
     fn parse(&mut self, text: &str, path: &Path, def_name: Option<String>) -> Result<Object, SceneError> {
@@ -160,40 +130,39 @@ impl Reader {
         let keyword = Keyword::parse(keyword).ok_or_else(|| SceneError::UnknownKeyword {
             file: file.clone(),
             line,
-            found: keyword.to_string(),
+            // Quote only what looks like a misspelt keyword: the first line of a file that is
+            // not a definition file at all is nobody's business.
+            found: (keyword.len() <= 16 && keyword.chars().all(char::is_alphabetic)).then(|| keyword.to_string()),
         })?;
-        let x = cur.number("position x")?;
-        let y = cur.number("position y")?;
-        let z = cur.number("position z")?;
-        let phi = cur.number("orientation φ (about z)")?;
-        let theta = cur.number("orientation θ (about y)")?;
-        let psi = cur.number("orientation ψ (about x)")?;
+        let x = cur.position("position x")?;
+        let y = cur.position("position y")?;
+        let z = cur.position("position z")?;
+        let phi = cur.angle("orientation φ (about z)")?;
+        let theta = cur.angle("orientation θ (about y)")?;
+        let psi = cur.angle("orientation ψ (about x)")?;
         let placement = Placement { xyz_mm: [x, y, z], rpy_deg: [psi, theta, phi] };
         let kind = match keyword {
             Keyword::Pave => ObjectKind::Primitive(Shape::Box {
-                x_mm: cur.dimension("depth (x)")?,
-                y_mm: cur.dimension("width (y)")?,
-                z_mm: cur.dimension("length (z)")?,
+                x_mm: cur.length("depth (x)")?,
+                y_mm: cur.length("width (y)")?,
+                z_mm: cur.length("length (z)")?,
             }),
             Keyword::Cylindre => ObjectKind::Primitive(Shape::Cylinder {
-                radius_mm: cur.dimension("radius")?,
-                height_mm: cur.dimension("height")?,
+                radius_mm: cur.radius("radius")?,
+                height_mm: cur.length("height")?,
             }),
-            Keyword::Sphere => ObjectKind::Primitive(Shape::Sphere { radius_mm: cur.dimension("radius")? }),
+            Keyword::Sphere => ObjectKind::Primitive(Shape::Sphere { radius_mm: cur.radius("radius")? }),
             Keyword::Compose => ObjectKind::Group(self.children(&mut cur, path)?),
         };
         if let ObjectKind::Primitive(_) = kind {
-            self.parts += 1;
-            if self.parts > MAX_PARTS {
-                return Err(SceneError::TooManyObjects { file: file.clone(), line, limit: MAX_PARTS });
-            }
+            self.count(1, &file, line)?;
         }
         if let Some((extra_line, extra)) = cur.next_value() {
             let file = file.clone();
             return Err(if keyword == Keyword::Compose && extra.ends_with(';') {
                 SceneError::TooManyChildren { file, line: extra_line }
             } else {
-                SceneError::UnexpectedLine { file, line: extra_line, found: extra.to_string() }
+                SceneError::UnexpectedLine { file, line: extra_line, found: excerpt(extra) }
             });
         }
         Ok(Object { name, placement, kind, provenance: Provenance { file: path.to_path_buf(), line, def_name } })
@@ -207,7 +176,7 @@ impl Reader {
             "child file 4 of 5 (NAME.DEF; or null;)",
             "child file 5 of 5 (NAME.DEF; or null;)",
         ];
-        let dir = path.parent().unwrap_or(Path::new("."));
+        let dir = parent_dir(path);
         let mut children = Vec::new();
         for expected in SLOT {
             let (line, slot) = cur.value(expected)?;
@@ -215,10 +184,10 @@ impl Reader {
             if child.eq_ignore_ascii_case("null") {
                 continue;
             }
-            let child_path = resolve_file(dir, child, None).ok_or_else(|| SceneError::MissingChild {
+            let child_path = find(self.source, dir, child, None).ok_or_else(|| SceneError::MissingChild {
                 file: cur.file.to_string(),
                 line,
-                child: child.to_string(),
+                child: excerpt(child),
             })?;
             children.push(self.read_file(&child_path, Some(child.to_string()), Some((cur.file, line, child)))?);
         }
@@ -303,27 +272,45 @@ impl<'t> Cursor<'t> {
         })
     }
 
-    fn number(&mut self, expected: &'static str) -> Result<f64, SceneError> {
+    fn number(&mut self, expected: &'static str) -> Result<(usize, f64), SceneError> {
         let (line, text) = self.value(expected)?;
-        text.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| SceneError::NotANumber {
+        let value = text.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| SceneError::NotANumber {
             file: self.file.to_string(),
             line,
             expected,
-            found: text.to_string(),
-        })
+            found: excerpt(text),
+        })?;
+        Ok((line, value + 0.0)) // −0 becomes +0
     }
 
-    fn dimension(&mut self, field: &'static str) -> Result<f64, SceneError> {
-        let value = self.number(field)?;
-        if value < 0.0 {
-            return Err(SceneError::NegativeDimension {
-                file: self.file.to_string(),
-                line: self.last_line,
-                field,
-                value,
-            });
+    /// A number within `range_of`, or [`SceneError::OutOfRange`] quoting `range`.
+    fn bounded(
+        &mut self,
+        field: &'static str,
+        within: std::ops::RangeInclusive<f64>,
+        range: &'static str,
+    ) -> Result<f64, SceneError> {
+        let (line, value) = self.number(field)?;
+        if !within.contains(&value) {
+            return Err(SceneError::OutOfRange { file: self.file.to_string(), line, field, value, range });
         }
-        Ok(value + 0.0) // −0 becomes +0
+        Ok(value)
+    }
+
+    fn position(&mut self, field: &'static str) -> Result<f64, SceneError> {
+        self.bounded(field, -MAX_COORDINATE_MM..=MAX_COORDINATE_MM, POSITION_RANGE)
+    }
+
+    fn angle(&mut self, field: &'static str) -> Result<f64, SceneError> {
+        self.bounded(field, f64::MIN..=f64::MAX, ANGLE_RANGE)
+    }
+
+    fn length(&mut self, field: &'static str) -> Result<f64, SceneError> {
+        self.bounded(field, 0.0..=MAX_DIMENSION_MM, LENGTH_RANGE)
+    }
+
+    fn radius(&mut self, field: &'static str) -> Result<f64, SceneError> {
+        self.bounded(field, MIN_RADIUS_MM..=MAX_DIMENSION_MM, RADIUS_RANGE)
     }
 }
 
@@ -347,19 +334,19 @@ pub fn def_files(object: &Object) -> Vec<DefFile> {
     files.into_iter().map(|(_, file)| file).collect()
 }
 
-/// Writes `object`'s files into `dir` (each through a temporary file renamed into place) and
-/// returns the path of the top one.
+/// Writes `object`'s files into `dir`, all or none: each goes to a temporary file, and they
+/// are renamed into place together once every one is written. Returns the path of the top
+/// file.
 pub fn write_def(object: &Object, dir: impl AsRef<Path>) -> Result<PathBuf, SceneError> {
     let dir = dir.as_ref();
-    let io =
-        |path: &Path, e: std::io::Error| SceneError::Io { file: path.display().to_string(), reason: e.to_string() };
     let files = def_files(object);
+    let mut outputs = Outputs::new();
     for file in &files {
         let path = dir.join(&file.name);
-        let tmp = dir.join(format!(".{}.tmp", file.name));
-        std::fs::write(&tmp, &file.text).map_err(|e| io(&tmp, e))?;
-        std::fs::rename(&tmp, &path).map_err(|e| io(&path, e))?;
+        outputs.claim(&format!("definition file {}", file.name), &path)?;
+        outputs.stage(&path, |w| w.write_all(file.text.as_bytes()))?;
     }
+    outputs.commit()?;
     Ok(dir.join(files.first().map_or("", |f| f.name.as_str())))
 }
 
@@ -529,33 +516,43 @@ mod tests {
     fn missing_value_names_the_field_and_line() {
         let text = CYLINDER.replace("-- ALTURA\n20.0\n", "");
         let e = read_def_str(&text, "c.def").unwrap_err();
-        assert_eq!(e, SceneError::MissingValue { file: "c.def".into(), line: 13, expected: "height" });
+        assert!(matches!(e, SceneError::MissingValue { line: 13, expected: "height", .. }), "{e:?}");
     }
 
     #[test]
     fn non_number_names_the_field_and_line() {
         let text = CYLINDER.replace("250.0", "duzentos");
         let e = read_def_str(&text, "c.def").unwrap_err();
-        assert_eq!(
-            e,
-            SceneError::NotANumber { file: "c.def".into(), line: 5, expected: "position y", found: "duzentos".into() }
+        assert!(
+            matches!(&e, SceneError::NotANumber { line: 5, expected: "position y", found, .. } if found == "duzentos"),
+            "{e:?}"
         );
         let text = CYLINDER.replace("250.0", "NaN");
         assert!(matches!(read_def_str(&text, "c.def"), Err(SceneError::NotANumber { .. })));
     }
 
     #[test]
-    fn negative_dimension_is_an_error() {
-        let text = CYLINDER.replace("15.0", "-15.0");
-        let e = read_def_str(&text, "c.def").unwrap_err();
-        assert_eq!(e, SceneError::NegativeDimension { file: "c.def".into(), line: 13, field: "radius", value: -15.0 });
+    fn dimensions_and_positions_are_bounded() {
+        for (from, to, field) in [
+            ("15.0", "-15.0", "radius"),
+            ("15.0", "1e-320", "radius"),
+            ("20.0", "2e6", "height"),
+            ("250.0", "1e308", "position y"),
+        ] {
+            let text = CYLINDER.replace(from, to);
+            let e = read_def_str(&text, "c.def").unwrap_err();
+            assert!(matches!(&e, SceneError::OutOfRange { field: f, .. } if *f == field), "{to}: {e:?}");
+        }
     }
 
     #[test]
     fn unknown_keyword_is_an_error() {
         let text = CYLINDER.replace("CYLINDRE", "CONE");
         let e = read_def_str(&text, "c.def").unwrap_err();
-        assert_eq!(e, SceneError::UnknownKeyword { file: "c.def".into(), line: 2, found: "CONE".into() });
+        assert!(matches!(&e, SceneError::UnknownKeyword { line: 2, found: Some(f), .. } if f == "CONE"), "{e:?}");
+        // A file that is not a definition file is not quoted.
+        let e = read_def_str("root:x:0:0:root:/root:/bin/bash\n", "shadow").unwrap_err();
+        assert!(!e.to_string().contains("root:x"), "{e}");
     }
 
     #[test]
@@ -623,7 +620,7 @@ mod tests {
             std::fs::write(dir.path().join(n), t).unwrap();
         }
         let e = read_def(dir.path().join("L9.DEF")).unwrap_err();
-        assert!(matches!(e, SceneError::TooManyObjects { .. }), "{e:?}");
+        assert!(matches!(e, SceneError::TooManyParts { .. }), "{e:?}");
     }
 
     #[test]

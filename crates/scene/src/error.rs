@@ -1,32 +1,35 @@
 //! The errors of the scene crate.
 
+use trajeto_io::{ErrorKind, FileError};
 use trajeto_kin::KinError;
 
 /// What can go wrong when reading objects and cells or naming collision tests.
 ///
 /// Parser errors carry the file and the 1-based line (and column for TOML) they point at.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+/// Tokens from the input are quoted short (see [`trajeto_io::excerpt`]), and never a whole
+/// line of a file that may not be a definition file at all.
+#[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum SceneError {
-    /// A file could not be read or written.
-    #[error("{file}: {reason}")]
-    Io { file: String, reason: String },
+    #[error(transparent)]
+    File(#[from] FileError),
 
     /// A definition file ends before a value it must have.
     #[error("{file}:{line}: missing {expected}")]
     MissingValue { file: String, line: usize, expected: &'static str },
 
-    /// A value that must be a (finite) number is not one.
+    /// A value that must be a number is not one.
     #[error("{file}:{line}: expected {expected} (a number), found `{found}`")]
     NotANumber { file: String, line: usize, expected: &'static str, found: String },
 
-    /// A dimension is negative.
-    #[error("{file}:{line}: {field} must not be negative, found {value}")]
-    NegativeDimension { file: String, line: usize, field: &'static str, value: f64 },
+    /// A number outside the range its field allows.
+    #[error("{file}:{line}: {field} = {value} is out of range: {range}")]
+    OutOfRange { file: String, line: usize, field: &'static str, value: f64, range: &'static str },
 
-    /// The primitive keyword is none of PAVE, CYLINDRE, SPHERE, COMPOSE.
-    #[error("{file}:{line}: unknown keyword `{found}` (expected PAVE, CYLINDRE, SPHERE or COMPOSE)")]
-    UnknownKeyword { file: String, line: usize, found: String },
+    /// The first value line is not a primitive's keyword. `found` is quoted only when it
+    /// looks like a misspelt keyword.
+    #[error("{file}:{line}: {} (expected PAVE, CYLINDRE, SPHERE or COMPOSE): is this a definition file?", found.as_ref().map_or("no keyword".to_string(), |f| format!("unknown keyword `{f}`")))]
+    UnknownKeyword { file: String, line: usize, found: Option<String> },
 
     /// A COMPOSE names a file that does not exist (looked up without regard to case).
     #[error("{file}:{line}: child file `{child}` not found")]
@@ -40,17 +43,35 @@ pub enum SceneError {
     #[error("{file}:{line}: `{child}` includes itself (cycle {})", chain.join(" → "))]
     CompositeCycle { file: String, line: usize, child: String, chain: Vec<String> },
 
-    /// A COMPOSE tree expands to more objects than a scene may hold.
-    #[error("{file}:{line}: the object expands to more than {limit} parts")]
-    TooManyObjects { file: String, line: usize, limit: usize },
+    /// An object tree or a cell expands to more primitives than a scene may hold.
+    #[error("{file}:{line}: more than {limit} primitives")]
+    TooManyParts { file: String, line: usize, limit: usize },
 
-    /// A definition file has a line where its format has none.
+    /// A definition file has a value line where its format has none.
     #[error("{file}:{line}: unexpected `{found}` after the end of the object")]
     UnexpectedLine { file: String, line: usize, found: String },
 
-    /// A cell file is not valid TOML, does not fit the format or describes an impossible cell.
+    /// A cell file is not valid TOML or does not fit the format.
     #[error("{file}:{line}:{column}: {message}")]
-    Cell { file: String, line: usize, column: usize, message: String },
+    CellSyntax { file: String, line: usize, column: usize, message: String },
+
+    /// A cell file that is well formed but describes an impossible cell.
+    #[error("{file}:{line}:{column}: {problem}")]
+    Cell { file: String, line: usize, column: usize, problem: CellProblem },
+
+    /// A file a cell entry names could not be read.
+    #[error("{file}:{line}: the {role} entry's file `{name}`")]
+    Entry { file: String, line: usize, role: &'static str, name: String, source: Box<SceneError> },
+
+    /// A file a trajectory's header names (Annex XI.6) is not there.
+    #[error(
+        "the trajectory's header names {slot} `{name}`, which is not in {dir} (names are matched without regard to case, .def optional)"
+    )]
+    MissingHeaderFile { slot: &'static str, name: String, dir: String },
+
+    /// A cell without a robot was asked for its robot (a lone `.def` file, say).
+    #[error("the scene names no robot")]
+    NoRobot,
 
     /// A collision test name is not one of Annex VIII.2.4's.
     #[error("unknown collision test `{name}` (valid tests: {valid})")]
@@ -64,7 +85,40 @@ pub enum SceneError {
     #[error("unknown collision engine `{name}` (valid engines: thesis, exact)")]
     UnknownEngine { name: String },
 
-    /// The cell's robot could not be loaded.
+    /// A safety margin that is not a non-negative number of mm.
+    #[error("the safety margin must be a non-negative number of mm, not {value}")]
+    BadSafety { value: f64 },
+
     #[error(transparent)]
     Robot(#[from] KinError),
+}
+
+impl SceneError {
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            SceneError::File(e) => e.kind(),
+            SceneError::Robot(e) => e.kind(),
+            SceneError::Entry { source, .. } => source.kind(),
+            SceneError::MissingChild { .. } | SceneError::MissingHeaderFile { .. } => ErrorKind::NotFound,
+            _ => ErrorKind::BadInput,
+        }
+    }
+}
+
+/// Why a well-formed cell file describes an impossible cell.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum CellProblem {
+    #[error("give one of `file`, `shape` or `part`, not several")]
+    SeveralKinds,
+    #[error("an object needs `file`, `shape` or `part`")]
+    NoKind,
+    #[error("`file` is only allowed in a top-level entry")]
+    NestedFile,
+    #[error("definition file `{name}` not found")]
+    MissingFile { name: String },
+    #[error("`{field}` = {value} is out of range: {range}")]
+    OutOfRange { field: &'static str, value: f64, range: &'static str },
+    #[error("more than {limit} entries (a cell may have at most {limit})")]
+    TooManyEntries { limit: usize },
 }

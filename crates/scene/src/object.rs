@@ -3,12 +3,13 @@
 
 use std::path::{Path, PathBuf};
 
+use serde::{Deserialize, Serialize};
 use trajeto_kin::Pose;
 
 use crate::{Envelope, Placement, Shape};
 
 /// Where an object was defined.
-#[derive(Debug, Clone, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct Provenance {
     /// The file it was read from: a `.def` file, or the cell file for inline objects.
     pub file: PathBuf,
@@ -27,7 +28,8 @@ impl Provenance {
 }
 
 /// What an object is made of.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum ObjectKind {
     Primitive(Shape),
     /// Children placed relative to this object.
@@ -35,7 +37,7 @@ pub enum ObjectKind {
 }
 
 /// A primitive or a group, placed relative to its parent.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Object {
     /// The comment before the keyword in a `.def` file ("Cilindro Meio").
     pub name: String,

@@ -152,7 +152,7 @@ impl Drawing {
     /// The robot's body parts and its points of interest joined in order, at `q`.
     pub fn add_robot(&mut self, robot: &Robot, q: &JointVector) {
         let frames = robot.link_frames(q);
-        for part in &robot.body {
+        for part in robot.body() {
             let pose = frames[part.frame.min(frames.len() - 1)].compose(&part.pose);
             self.items.push(Item::Solid { shape: part.shape.into(), pose, colour: ROBOT_COLOUR });
         }

@@ -1,9 +1,24 @@
 //! The primitives of §6.1.1 and the placement of an object in its parent.
 
 use serde::{Deserialize, Serialize};
-use trajeto_kin::{BodyShape, Pose};
+use trajeto_kin::{BodyShape, MAX_COORDINATE_MM, Pose};
 
 use crate::Envelope;
+
+/// Largest dimension of a primitive, mm (a kilometre).
+pub const MAX_DIMENSION_MM: f64 = 1e6;
+
+/// Smallest radius of a sphere or cylinder, mm: below it a solid is a point or a line.
+pub const MIN_RADIUS_MM: f64 = 1e-6;
+
+/// The range a radius must lie in, as messages say it.
+pub const RADIUS_RANGE: &str = "a radius is from 1e-6 to 1e6 mm";
+/// The range a length must lie in.
+pub const LENGTH_RANGE: &str = "a length is from 0 to 1e6 mm";
+/// The range a position must lie in.
+pub const POSITION_RANGE: &str = "a position is within ±1e6 mm";
+/// The range an angle must lie in.
+pub const ANGLE_RANGE: &str = "an angle is a finite number of degrees";
 
 /// A primitive solid, in its own frame.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -45,9 +60,16 @@ impl Shape {
         }
     }
 
-    /// The first dimension that is negative or not finite, by name.
-    pub fn invalid_dimension(&self) -> Option<(&'static str, f64)> {
-        self.dimensions_mm().into_iter().find(|(_, v)| !v.is_finite() || *v < 0.0)
+    /// The first dimension out of its range: its name, value and the range.
+    pub fn invalid_dimension(&self) -> Option<(&'static str, f64, &'static str)> {
+        self.dimensions_mm().into_iter().find_map(|(name, v)| {
+            let (ok, range) = if name == "radius" {
+                ((MIN_RADIUS_MM..=MAX_DIMENSION_MM).contains(&v), RADIUS_RANGE)
+            } else {
+                ((0.0..=MAX_DIMENSION_MM).contains(&v), LENGTH_RANGE)
+            };
+            (!ok).then_some((name, v, range))
+        })
     }
 
     /// The spherical envelope of §6.3 in the shape's own frame: the sphere itself;
@@ -83,7 +105,8 @@ impl From<BodyShape> for Shape {
 ///
 /// The numbers are kept as they were written, so that a file written back holds the same
 /// numbers (a rotation matrix read back into angles would not always give them).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Placement {
     pub xyz_mm: [f64; 3],
     /// `[ψ, θ, φ]`; `.def` files list them in the order φ, θ, ψ (Table 6.1).
@@ -107,7 +130,14 @@ impl Placement {
         Pose::from_array(self.to_array())
     }
 
-    pub fn is_finite(&self) -> bool {
-        self.to_array().iter().all(|v| v.is_finite())
+    /// The first number out of its range: its name, value and the range.
+    pub fn invalid_value(&self) -> Option<(&'static str, f64, &'static str)> {
+        const NAMES: [&str; 6] = ["x", "y", "z", "ψ", "θ", "φ"];
+        let position = self.xyz_mm.iter().map(|&v| (v, v.abs() <= MAX_COORDINATE_MM, POSITION_RANGE));
+        let angles = self.rpy_deg.iter().map(|&v| (v, v.is_finite(), ANGLE_RANGE));
+        NAMES
+            .into_iter()
+            .zip(position.chain(angles))
+            .find_map(|(name, (v, ok, range))| (!ok).then_some((name, v, range)))
     }
 }

@@ -2,7 +2,8 @@
 //! the world, as the CLI prints it.
 //!
 //! ```json
-//! {"parts":[{"name":"Cilindro Meio","kind":"cylinder","file":"CILIND_M.DEF",
+//! {"parts":[{"name":"Cilindro Meio","path":"Painel5p/Cilindros Horizontais/Cilindro Meio",
+//!   "kind":"cylinder","file":"CILIND_M.DEF",
 //!   "local":{"xyz_mm":[0,250,500],"rpy_deg":[0,90,0]},
 //!   "world":{"xyz_mm":[900,60,1100],"rpy_deg":[0,90,0]},
 //!   "dims_mm":{"radius":15,"height":20}}]}
@@ -11,10 +12,9 @@
 //! corner. Angles are `[ψ, θ, φ]`.
 
 use serde::{Deserialize, Serialize};
-use trajeto_kin::Pose;
+use trajeto_kin::{Number, Pose, PoseData};
 
-use crate::number::{Number, triple};
-use crate::{Cell, Object, Placement, Role, Shape, ShapeKind};
+use crate::{Cell, Object, Role, Shape, ShapeKind};
 
 /// Every primitive of an object or cell, with both poses.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -27,6 +27,9 @@ pub struct EnvironmentData {
 pub struct PartData {
     /// The primitive's own name (the comment before its keyword).
     pub name: String,
+    /// Names from the top object down to it, joined by `/` (`Painel31/Painel_Vertical`): what
+    /// tells apart parts of the same name in different objects.
+    pub path: String,
     pub kind: ShapeKind,
     /// The file it was defined in, without its directory.
     pub file: String,
@@ -35,26 +38,6 @@ pub struct PartData {
     /// In the world (for a tool: with the flange where the caller put it).
     pub world: PoseData,
     pub dims_mm: Dims,
-}
-
-/// A position and roll-pitch-yaw angles.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct PoseData {
-    pub xyz_mm: [Number; 3],
-    /// `[ψ, θ, φ]`.
-    pub rpy_deg: [Number; 3],
-}
-
-impl From<&Pose> for PoseData {
-    fn from(pose: &Pose) -> Self {
-        Self { xyz_mm: triple(pose.xyz()), rpy_deg: triple(pose.rpy()) }
-    }
-}
-
-impl From<&Placement> for PoseData {
-    fn from(p: &Placement) -> Self {
-        Self { xyz_mm: triple(p.xyz_mm), rpy_deg: triple(p.rpy_deg) }
-    }
 }
 
 /// A primitive's dimensions by name: `{"x","y","z"}`, `{"radius","height"}` or `{"radius"}`.
@@ -87,7 +70,7 @@ impl EnvironmentData {
     }
 
     /// The parts of every object of the cell, in role order; the tool's with the flange at
-    /// `flange` (e.g. `robot.flange_pose(&robot.home)`).
+    /// `flange` (e.g. `robot.flange_pose(&robot.home())`).
     pub fn of_cell(cell: &Cell, flange: &Pose) -> Self {
         let mut data = Self { parts: Vec::new() };
         for o in &cell.objects {
@@ -100,9 +83,10 @@ impl EnvironmentData {
     fn push_object(&mut self, object: &Object, mount: &Pose) {
         self.parts.extend(object.parts(mount).into_iter().map(|part| PartData {
             name: part.object.name.clone(),
+            path: part.path.clone(),
             kind: part.shape.kind(),
             file: part.object.provenance.file_name(),
-            local: PoseData::from(&part.object.placement),
+            local: PoseData::from_array(part.object.placement.to_array()),
             world: PoseData::from(&part.pose),
             dims_mm: Dims::from(&part.shape),
         }));

@@ -14,7 +14,7 @@ fn examples() -> std::path::PathBuf {
 }
 
 fn random_q(rng: &mut ChaCha8Rng, robot: &Robot) -> JointVector {
-    std::array::from_fn(|i| rng.random_range(robot.joints[i].min_rad..=robot.joints[i].max_rad))
+    std::array::from_fn(|i| rng.random_range(robot.joints()[i].min_rad..=robot.joints()[i].max_rad))
 }
 
 #[test]
@@ -131,8 +131,8 @@ pose = [800, 0, 0, 0, 0, 0]
     let tests = [CollisionTest::RobotEnvironment];
     // Standing on the cart is no collision; reaching into the column is.
     for engine in [Engine::Thesis, Engine::Exact] {
-        assert!(checker.check(&robot.home, &tests, 0.0, engine).is_empty(), "{engine}");
-        let contacts = checker.check(&robot.home, &tests, 150.0, engine);
+        assert!(checker.check(&robot.home(), &tests, 0.0, engine).is_empty(), "{engine}");
+        let contacts = checker.check(&robot.home(), &tests, 150.0, engine);
         assert!(contacts.iter().any(|c| c.parts[1] == "Coluna"), "{engine}: {contacts:?}");
         assert!(contacts.iter().all(|c| c.parts[0] != "base"), "{engine}: {contacts:?}");
     }

@@ -40,7 +40,8 @@ fn thesis_and_tool_files_round_trip() {
             // Every file written is byte-identical to the file it came from.
             for written in def_files(&first) {
                 let original =
-                    trajeto_scene::def_file::resolve_file(path.parent().unwrap(), &written.name, None).unwrap();
+                    trajeto_io::find(&trajeto_io::Disk::unbounded(), path.parent().unwrap(), &written.name, None)
+                        .unwrap();
                 assert_eq!(std::fs::read_to_string(&original).unwrap(), written.text, "{}", original.display());
             }
             let out = tempfile::tempdir().unwrap();

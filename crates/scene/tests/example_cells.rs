@@ -27,14 +27,14 @@ fn every_example_cell_loads_and_is_usable() {
         let compiled = cell.compile();
         let json = serde_json::to_string(&compiled).unwrap();
         assert!(json.contains("\"role\":\"panel\"") && json.contains("\"frame\":\"flange\""), "{json}");
-        let show = EnvironmentData::of_cell(&cell, &robot.flange_pose(&robot.home));
+        let show = EnvironmentData::of_cell(&cell, &robot.flange_pose(&robot.home()));
         assert_eq!(show.parts.len(), compiled.parts.len());
-        let svg = Drawing::of_cell(&cell, Some((&robot, &robot.home))).to_svg(&View::ALL, &RenderOptions::default());
+        let svg = Drawing::of_cell(&cell, Some((&robot, &robot.home()))).to_svg(&View::ALL, &RenderOptions::default());
         assert!(svg.len() > 1000);
         // At home the arm is clear of everything in the thesis's cells.
         let checker = Checker::new(&robot, &cell);
         for engine in [Engine::Thesis, Engine::Exact] {
-            let contacts = checker.check(&robot.home, &[CollisionTest::All], 0.0, engine);
+            let contacts = checker.check(&robot.home(), &[CollisionTest::All], 0.0, engine);
             assert!(contacts.is_empty(), "{} {engine}: {contacts:?}", path.display());
         }
     }

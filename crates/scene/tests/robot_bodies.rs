@@ -9,7 +9,7 @@ fn deg(q: [f64; 6]) -> JointVector {
 }
 
 fn self_contacts(robot: &Robot, q: [f64; 6], safety_mm: f64, engine: Engine) -> Vec<Contact> {
-    let checker = Checker::new(robot, &Cell::empty(robot.name.clone()));
+    let checker = Checker::new(robot, &Cell::empty(robot.name()));
     checker.check(&deg(q), &[CollisionTest::RobotRobot], safety_mm, engine)
 }
 
@@ -38,7 +38,7 @@ const KRAFT_POSES: [[f64; 6]; 5] = [
 fn bodies_are_free_of_themselves_at_home_and_ordinary_poses() {
     for (name, poses) in [("manutec-r3", &MANUTEC_POSES[..]), ("kraft", &KRAFT_POSES[..])] {
         let robot = Robot::builtin(name).unwrap();
-        assert!(robot.body.len() >= 7, "{name} has a body");
+        assert!(robot.body().len() >= 7, "{name} has a body");
         for q in poses {
             robot.check_limits(&deg(*q)).unwrap();
             for engine in [Engine::Thesis, Engine::Exact] {

@@ -55,7 +55,7 @@ fn show_prints_a_hole_as_the_cli_documents() {
     let meio = data.parts.iter().find(|p| p.file == "CILIND_M.DEF").unwrap();
     assert_eq!(
         serde_json::to_string(meio).unwrap(),
-        r#"{"name":"Cilindro Meio","kind":"cylinder","file":"CILIND_M.DEF","local":{"xyz_mm":[0,250,500],"rpy_deg":[0,90,0]},"world":{"xyz_mm":[900,60,1100],"rpy_deg":[0,90,0]},"dims_mm":{"radius":15,"height":20}}"#
+        r#"{"name":"Cilindro Meio","path":"Painel5p/Cilindros Horizontais/Cilindro Meio","kind":"cylinder","file":"CILIND_M.DEF","local":{"xyz_mm":[0,250,500],"rpy_deg":[0,90,0]},"world":{"xyz_mm":[900,60,1100],"rpy_deg":[0,90,0]},"dims_mm":{"radius":15,"height":20}}"#
     );
     let plate = data.parts.iter().find(|p| p.file == "PAINEL_1.DEF").unwrap();
     assert_eq!(serde_json::to_string(&plate.dims_mm).unwrap(), r#"{"x":13,"y":200,"z":900}"#);
@@ -66,7 +66,7 @@ fn show_prints_a_hole_as_the_cli_documents() {
 fn reach(cell: &Cell, xyz: [f64; 3], rpy: [f64; 3]) -> (trajeto_kin::Robot, trajeto_kin::JointVector) {
     let robot = cell.robot().expect("robot");
     let target = Pose::from_xyz_rpy(xyz[0], xyz[1], xyz[2], rpy[0], rpy[1], rpy[2]);
-    let q = robot.ik_analytic_nearest(&target, &robot.home).expect("reachable").q;
+    let q = robot.ik_analytic_nearest(&target, &robot.home()).expect("reachable").q;
     assert!((robot.tcp_pose(&q).position_mm - Vector3::from(xyz)).norm() < 1e-6);
     (robot, q)
 }

@@ -1,7 +1,10 @@
-//! Human-readable output: numbers, poses and matrices laid out in columns.
+//! Human-readable output: numbers, poses and matrices laid out in columns, the plan report's
+//! table (Annex X) and the collision intervals.
 
 use nalgebra::{Matrix4, Matrix6};
-use trajeto_kin::Pose;
+use trajeto_kin::{Pose, PoseData};
+use trajeto_plan::{CollisionInterval, PlanReport};
+use trajeto_scene::CollisionTest;
 
 /// `x y z ψ θ φ` of a pose with fixed decimals.
 pub fn pose_line(pose: &Pose) -> String {
@@ -37,4 +40,86 @@ pub fn jacobian(j: &Matrix6<f64>) -> String {
 /// Rows of a matrix as nested arrays, for JSON.
 pub fn rows<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> Vec<[f64; C]> {
     (0..R).map(|r| std::array::from_fn(|c| m[(r, c)])).collect()
+}
+
+/// `n thing` or `n things`.
+pub fn count(n: usize, thing: &str) -> String {
+    if n == 1 { format!("1 {thing}") } else { format!("{n} {thing}s") }
+}
+
+/// The exact engine's word beside an interval: a real contact, or the envelopes' margin.
+pub fn verdict(interval: &CollisionInterval) -> String {
+    match (interval.test, interval.min_distance_mm) {
+        (CollisionTest::Limits, _) | (_, None) => String::new(),
+        (_, Some(d)) if interval.confirmed => format!("  (exact: contact, {d:.1} mm)"),
+        (_, Some(d)) => format!("  (exact: clear by {d:.1} mm: the envelopes' margin)"),
+    }
+}
+
+/// The Annex X table: desired against reached pose per segment, and the rest.
+pub fn report_table(report: &PlanReport) -> String {
+    let mut out = String::new();
+    out.push_str(
+        "seg  points  iters   dev mm  reached?  limited   desired (x y z mm, ψ θ φ °)                    reached\n",
+    );
+    let pose = |p: &PoseData| {
+        format!(
+            "{:8.2} {:8.2} {:8.2} {:7.2} {:7.2} {:7.2}",
+            p.xyz_mm[0].0, p.xyz_mm[1].0, p.xyz_mm[2].0, p.rpy_deg[0].0, p.rpy_deg[1].0, p.rpy_deg[2].0
+        )
+    };
+    for s in &report.segments {
+        let limited = if s.limited_joints.is_empty() {
+            "-".to_string()
+        } else {
+            s.limited_joints.iter().map(|j| format!("J{j}")).collect::<Vec<_>>().join(",")
+        };
+        out.push_str(&format!(
+            "{:3} {:7} {:6} {:8.3}  {:<8}  {:<8}  {}   {}\n",
+            s.index,
+            s.points,
+            s.iterations,
+            s.max_path_deviation_mm,
+            if s.converged { "yes" } else { "NO" },
+            limited,
+            pose(&s.target),
+            pose(&s.reached),
+        ));
+        if s.unreached_targets > 0 {
+            out.push_str(&format!(
+                "      {} out of reach, passed at the best attempt\n",
+                count(s.unreached_targets, "intermediate pose")
+            ));
+        }
+        for c in &s.collisions {
+            out.push_str(&format!(
+                "      collision {} at points {}–{}: {}{}\n",
+                c.test,
+                c.first,
+                c.last,
+                c.parts.join(" / "),
+                verdict(c)
+            ));
+        }
+    }
+    let total_ms: f64 = report.segments.iter().map(|s| s.time_ms).sum();
+    out.push_str(&format!("{}, {:.1} ms", count(report.points, "point"), total_ms));
+    match (&report.failure, &report.stopped) {
+        (None, None) => out.push_str(", complete\n"),
+        (_, Some(stop)) => out.push_str(&format!("\nSTOPPED: planning {stop}\n")),
+        (Some(f), None) => out.push_str(&format!(
+            "\nINCOMPLETE: segment {} stopped at {:.1} % of its path, {:.1} mm short of its target, at the pose \
+             ({:.2}, {:.2}, {:.2} mm), best attempt {:.3} mm and {:.3}° away: {}\n",
+            f.segment,
+            f.path_fraction * 100.0,
+            f.remaining_mm,
+            f.target.xyz_mm[0].0,
+            f.target.xyz_mm[1].0,
+            f.target.xyz_mm[2].0,
+            f.position_error_mm,
+            f.orientation_error_deg,
+            f.cause
+        )),
+    }
+    out
 }

@@ -2,15 +2,21 @@
 //!
 //! Exit codes: 0 success; 1 an error (bad input, unreachable pose, I/O); 2 a usage error;
 //! 3 a plan that stopped before its last segment (the trajectory up to there is written,
-//! marked incomplete); 4 `check` found a collision.
+//! marked incomplete); 4 a collision found by `check` or `scene collide`.
 
+mod args;
 mod cmd;
+mod error;
 mod format;
 mod input;
+mod output;
 
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+
+use crate::error::CliError;
+use crate::output::Out;
 
 /// Off-line programming, simulation and supervision of 6-axis robot arms.
 #[derive(Debug, Parser)]
@@ -62,31 +68,33 @@ pub enum Outcome {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    let mut out = Out::stdout();
     let result = match cli.command {
-        Command::Robot(c) => cmd::robot::run(c),
-        Command::Fk(a) => cmd::fk::run(a),
-        Command::Ik(a) => cmd::ik::run(a),
-        Command::Plan(a) => cmd::plan::run(a),
-        Command::Interp(a) => cmd::trajectory::interp(a),
-        Command::Join(a) => cmd::trajectory::join(a),
-        Command::Reduce(a) => cmd::trajectory::reduce(a),
-        Command::Spatial(a) => cmd::trajectory::spatial(a),
-        Command::Info(a) => cmd::trajectory::info(a),
-        Command::Edit(a) => cmd::trajectory::edit(a),
-        Command::Plot(a) => cmd::plot::run(a),
-        Command::Scene(c) => cmd::scene::run(c),
-        Command::Check(a) => cmd::check::run(a),
+        Command::Robot(c) => cmd::robot::run(c, &mut out),
+        Command::Fk(a) => cmd::fk::run(a, &mut out),
+        Command::Ik(a) => cmd::ik::run(a, &mut out),
+        Command::Plan(a) => cmd::plan::run(a, &mut out),
+        Command::Interp(a) => cmd::trajectory::interp(a, &mut out),
+        Command::Join(a) => cmd::trajectory::join(a, &mut out),
+        Command::Reduce(a) => cmd::trajectory::reduce(a, &mut out),
+        Command::Spatial(a) => cmd::trajectory::spatial(a, &mut out),
+        Command::Info(a) => cmd::trajectory::info(a, &mut out),
+        Command::Edit(a) => cmd::trajectory::edit(a, &mut out),
+        Command::Plot(a) => cmd::plot::run(a, &mut out),
+        Command::Scene(c) => cmd::scene::run(c, &mut out),
+        Command::Check(a) => cmd::check::run(a, &mut out),
     };
+    drop(out);
     match result {
         Ok(Outcome::Success) => ExitCode::SUCCESS,
         Ok(Outcome::Incomplete) => ExitCode::from(3),
         Ok(Outcome::Collision) => ExitCode::from(4),
-        Err(report) => {
+        Err(e) => {
             #[allow(clippy::print_stderr)]
             {
-                eprintln!("{report:?}");
+                eprintln!("error: {}", e.text());
             }
-            ExitCode::FAILURE
+            ExitCode::from(if matches!(e, CliError::Usage(_)) { 2 } else { 1 })
         }
     }
 }

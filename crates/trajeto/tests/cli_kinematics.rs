@@ -18,7 +18,7 @@ fn robot_list_and_show() {
     assert_eq!(v.as_array().unwrap().len(), 2);
     let o = run(&["robot", "show", "kraft", "--json"], "");
     let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
-    assert_eq!(v["joints"][1]["a_mm"], 532.65);
+    assert_eq!(v["joint"][1]["a_mm"], 532.65, "the description file's own fields");
     let o = run(&["robot", "show", "robots/manutec-r3.toml"], "");
     assert!(stdout(&o).contains("R6"), "{}", stdout(&o));
 }
@@ -64,7 +64,7 @@ fn fk_bad_input_is_refused_clearly() {
     );
     assert_fails_with(
         &run(&["fk", "--robot", "kraft", "--json"], "{\"q_deg\":[0,60,-100,40,0,0]}\n{\"q\":[1]}\n"),
-        &["stdin line 2"],
+        &["line 2"],
     );
     assert_fails_with(
         &run(&["fk", "--robot", "kraft", "--strict", "0", "0", "0", "0", "0", "0"], ""),

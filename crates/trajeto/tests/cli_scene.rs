@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{assert_fails_with, example, run, run_in, stdout};
+use common::{assert_fails_with, assert_usage_error, example, run, run_in, stdout};
 use serde_json::Value;
 
 fn json(o: &std::process::Output) -> Value {
@@ -199,15 +199,15 @@ fn bad_scene_input_is_refused_clearly() {
         "-- caixa\nPAVE\n-- POSICAO\n0\n0\n0\n-- ORIENTACAO\n0\n0\n0\n-- DIMENSOES\n13\n-500\n1000\n",
     )
     .unwrap();
-    assert_fails_with(&run_in(d, &["scene", "show", "NEG.DEF"], ""), &["NEG.DEF:13", "negative"]);
+    assert_fails_with(&run_in(d, &["scene", "show", "NEG.DEF"], ""), &["NEG.DEF:13", "width", "out of range"]);
     std::fs::write(d.join("cell.toml"), "robot = \"manutec-r3\"\n[[panel]]\nfile = \"MISSING.DEF\"\n").unwrap();
     assert_fails_with(&run_in(d, &["scene", "show", "cell.toml"], ""), &["MISSING.DEF"]);
-    assert_fails_with(&run_in(d, &["check", "x.ref", "--tests", "robot/sky"], ""), &["x.ref"]);
+    assert_usage_error(&run_in(d, &["check", "x.ref", "--tests", "robot/sky"], ""), &["robot/sky", "robot/robot"]);
     std::fs::write(d.join("t.ref"), "---   TRAJETORIA   ---\n=====\nnome da trajetoria      : t\ntrajetoria precedente   : NULO____\ncorrecao posicionamento : NULO____\nmodulo de atuacao       : NULO____\npainel                  : NULO____\narquivo obstaculos      : NULO____\nnome da ferramenta      : NULO____\nbase movel              : NULO____\n---   PONTOS   )   ---\n=====\nR1      R2      R3      R4      R5      R6\n0 0 0 0 0 0\n").unwrap();
-    assert_fails_with(
-        &run_in(d, &["check", "t.ref", "--tests", "robot/sky"], ""),
-        &["unknown collision test `robot/sky`", "robot/robot"],
+    // Values are checked by the argument parser: a usage error, exit 2, the valid values listed.
+    assert_usage_error(&run_in(d, &["check", "t.ref", "--engine", "magic"], ""), &["magic", "thesis, exact"]);
+    assert_usage_error(
+        &run_in(d, &["scene", "render", "cell.toml", "--view", "top", "-o", "x.svg"], ""),
+        &["top", "plan, face, left, iso, isometric"],
     );
-    assert_fails_with(&run_in(d, &["check", "t.ref", "--engine", "magic"], ""), &["magic", "thesis, exact"]);
-    assert_fails_with(&run_in(d, &["scene", "render", "cell.toml", "--view", "top", "-o", "x.svg"], ""), &["top"]);
 }

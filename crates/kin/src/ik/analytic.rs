@@ -7,7 +7,8 @@ use std::f64::consts::PI;
 
 use nalgebra::Matrix3;
 
-use crate::{DOF, JointVector, KinError, Pose, Robot};
+use crate::chain::Convention;
+use crate::{DOF, JointVector, KinError, NoClosedForm, Pose, Robot};
 
 /// Which side of joint 1's axis the wrist centre is on, along the arm's own x direction.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -59,49 +60,37 @@ struct WristArm {
 
 /// Rotation part of `A_i` from the sine and cosine of its DH angle (offset included).
 fn dh_rotation_sc(robot: &Robot, i: usize, st: f64, ct: f64) -> Matrix3<f64> {
-    let row = &robot.joints[i].dh;
-    let (sa, ca) = (row.sin_alpha, row.cos_alpha);
+    let (sa, ca) = robot.chain.rows[i].sin_cos_alpha();
     Matrix3::new(ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca)
 }
 
 impl Robot {
     fn wrist_arm(&self) -> Result<WristArm, KinError> {
         const ALPHA_DEG: [f64; 5] = [-90.0, 0.0, 90.0, -90.0, 90.0];
-        let reject = |reason: String| KinError::NoAnalyticSolution { robot: self.name.clone(), reason };
+        let reject = |reason| KinError::NoAnalyticSolution { robot: self.name.clone(), reason };
+        if self.chain.convention != Convention::Standard {
+            return Err(reject(NoClosedForm::Convention));
+        }
+        let rows = &self.chain.rows;
         for (i, want) in ALPHA_DEG.iter().enumerate() {
-            let got = self.joints[i].dh.alpha_rad().to_degrees();
+            let got = rows[i].alpha_rad().to_degrees();
             if (got - want).abs() > 1e-9 {
-                return Err(reject(format!("joint {} has alpha {got}°, the closed form needs {want}°", i + 1)));
+                return Err(reject(NoClosedForm::Twist { joint: i + 1, alpha_deg: got, needed_deg: *want }));
             }
         }
-        let zero_a = [0, 2, 3, 4, 5];
-        let zero_d = [1, 2, 4];
-        for &i in &zero_a {
-            if self.joints[i].dh.a_mm() != 0.0 {
-                return Err(reject(format!(
-                    "joint {} has a = {} mm (wrist or elbow offset)",
-                    i + 1,
-                    self.joints[i].dh.a_mm()
-                )));
+        for i in [0, 2, 3, 4, 5] {
+            if rows[i].a_mm() != 0.0 {
+                return Err(reject(NoClosedForm::LinkOffset { joint: i + 1, a_mm: rows[i].a_mm() }));
             }
         }
-        for &i in &zero_d {
-            if self.joints[i].dh.d_mm() != 0.0 {
-                return Err(reject(format!(
-                    "joint {} has d = {} mm (wrist or shoulder offset)",
-                    i + 1,
-                    self.joints[i].dh.d_mm()
-                )));
+        for i in [1, 2, 4] {
+            if rows[i].d_mm() != 0.0 {
+                return Err(reject(NoClosedForm::JointOffset { joint: i + 1, d_mm: rows[i].d_mm() }));
             }
         }
-        let arm = WristArm {
-            d1: self.joints[0].dh.d_mm(),
-            a2: self.joints[1].dh.a_mm(),
-            d4: self.joints[3].dh.d_mm(),
-            d6: self.joints[5].dh.d_mm(),
-        };
+        let arm = WristArm { d1: rows[0].d_mm(), a2: rows[1].a_mm(), d4: rows[3].d_mm(), d6: rows[5].d_mm() };
         if arm.a2 == 0.0 || arm.d4 == 0.0 {
-            return Err(reject("upper arm or forearm has zero length".into()));
+            return Err(reject(NoClosedForm::ZeroLink));
         }
         Ok(arm)
     }
@@ -112,10 +101,11 @@ impl Robot {
     /// `wrist_hint` (rad, DH angle) and θ6 takes the rest.
     pub fn ik_analytic(&self, target: &Pose, wrist_hint: f64) -> Result<Vec<AnalyticSolution>, KinError> {
         if !target.is_finite() {
-            return Err(KinError::NotFinite { what: "target pose".into(), value: f64::NAN });
+            return Err(KinError::NotAPose { problem: crate::PoseProblem::NotFinite });
         }
         let arm = self.wrist_arm()?;
-        let flange = self.base.inverse().compose(target).compose(&self.tool.inverse());
+        let mounting = &self.mounting;
+        let flange = mounting.base.inverse().compose(target).compose(&mounting.tool.inverse());
         let r06 = flange.rotation;
         let pw = flange.position_mm - arm.d6 * r06.column(2);
         let rho = (pw.x * pw.x + pw.y * pw.y).sqrt();
@@ -133,7 +123,7 @@ impl Robot {
             if rho > 1e-9 { (pw.y.atan2(pw.x), pw.y / rho, pw.x / rho) } else { (0.0, 0.0, 1.0) };
         let c3_up = (1.0 - s3 * s3).max(0.0).sqrt();
         let asin_s3 = s3.asin();
-        let offsets: [f64; DOF] = std::array::from_fn(|i| self.joints[i].dh.theta_offset_rad());
+        let offsets: [f64; DOF] = std::array::from_fn(|i| self.chain.rows[i].theta_offset_rad());
 
         let mut out = Vec::with_capacity(16);
         let mut outside = 0;
@@ -169,7 +159,7 @@ impl Robot {
 
     /// The closed-form solution nearest `seed` (largest joint difference, then sum of squares).
     pub fn ik_analytic_nearest(&self, target: &Pose, seed: &JointVector) -> Result<AnalyticSolution, KinError> {
-        let hint = seed[3] + self.joints[3].dh.theta_offset_rad();
+        let hint = seed[3] + self.chain.rows[3].theta_offset_rad();
         let solutions = self.ik_analytic(target, hint)?;
         let distance = |s: &AnalyticSolution| {
             let d = s.q.iter().zip(seed).map(|(a, b)| (a - b).abs());
@@ -256,7 +246,7 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     fn random_q(robot: &Robot, rng: &mut ChaCha8Rng) -> JointVector {
-        std::array::from_fn(|i| rng.random_range(robot.joints[i].min_rad..=robot.joints[i].max_rad))
+        std::array::from_fn(|i| rng.random_range(robot.joints()[i].min_rad..=robot.joints()[i].max_rad))
     }
 
     #[test]
@@ -283,9 +273,8 @@ mod tests {
         let robot = Robot::builtin("manutec-r3").unwrap();
         let target = Pose::from_xyz_rpy(600.0, 200.0, 900.0, 10.0, 30.0, 40.0);
         let mut robot_free = robot.clone();
-        for j in &mut robot_free.joints {
-            j.min_rad = -PI;
-            j.max_rad = PI;
+        for i in 0..DOF {
+            robot_free.set_joint_limits(i, -PI, PI).unwrap();
         }
         let solutions = robot_free.ik_analytic(&target, 0.0).unwrap();
         let labels: std::collections::HashSet<_> = solutions.iter().map(|s| s.configuration).collect();
@@ -311,7 +300,7 @@ mod tests {
     #[test]
     fn kraft_is_refused_with_the_reason() {
         let robot = Robot::builtin("kraft").unwrap();
-        let e = robot.ik_analytic(&robot.tcp_pose(&robot.home), 0.0).unwrap_err().to_string();
+        let e = robot.ik_analytic(&robot.tcp_pose(&robot.home()), 0.0).unwrap_err().to_string();
         assert!(e.contains("kraft") && e.contains("numeric"), "{e}");
     }
 

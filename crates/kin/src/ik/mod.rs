@@ -5,4 +5,4 @@ mod analytic;
 mod numeric;
 
 pub use analytic::{AnalyticSolution, Configuration, Elbow, Shoulder, Wrist};
-pub use numeric::{IkOptions, IkSolution, Inverse, LimitPolicy};
+pub use numeric::{IkOptions, IkSolution, Inverse, LimitPolicy, MAX_ITERATIONS};

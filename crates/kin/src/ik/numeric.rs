@@ -59,6 +59,36 @@ pub struct IkOptions {
     pub record_iterations: bool,
 }
 
+/// Most iterations one solve may take: a guard against a typo that would run for hours (the
+/// task files' `max_iterations` share it).
+pub const MAX_ITERATIONS: usize = 100_000;
+
+impl IkOptions {
+    /// Checks every field: positive finite tolerances, 1 … [`MAX_ITERATIONS`] iterations, a
+    /// positive step cap and a non-negative finite damping.
+    pub fn validate(&self) -> Result<(), KinError> {
+        let bad = |option, problem: &str| Err(KinError::BadOption { option, problem: problem.to_string() });
+        if !(self.position_tolerance_mm.is_finite() && self.position_tolerance_mm > 0.0) {
+            return bad("position tolerance", "must be a positive number of mm");
+        }
+        if !(self.orientation_tolerance_deg.is_finite() && self.orientation_tolerance_deg > 0.0) {
+            return bad("orientation tolerance", "must be a positive number of degrees");
+        }
+        if !(1..=MAX_ITERATIONS).contains(&self.max_iterations) {
+            return bad("max iterations", &format!("must be from 1 to {MAX_ITERATIONS}"));
+        }
+        if self.max_step_deg.is_some_and(|s| s.is_nan() || s <= 0.0) {
+            return bad("max step", "must be a positive number of degrees (or none)");
+        }
+        if let Inverse::Damped { lambda } = self.inverse
+            && !(lambda.is_finite() && lambda >= 0.0)
+        {
+            return bad("damping", "must be a non-negative number of mm");
+        }
+        Ok(())
+    }
+}
+
 impl Default for IkOptions {
     fn default() -> Self {
         Self {
@@ -113,11 +143,12 @@ impl Robot {
     /// minimum-norm inverse is independent of how the world is rotated. Errors only for
     /// non-finite input.
     pub fn ik_numeric(&self, target: &Pose, seed: &JointVector, options: &IkOptions) -> Result<IkSolution, KinError> {
+        options.validate()?;
         if !target.is_finite() {
-            return Err(KinError::NotFinite { what: "target pose".into(), value: f64::NAN });
+            return Err(KinError::NotAPose { problem: crate::PoseProblem::NotFinite });
         }
-        if let Some(v) = seed.iter().find(|v| !v.is_finite()) {
-            return Err(KinError::NotFinite { what: "seed joint".into(), value: *v });
+        if let Some(i) = seed.iter().position(|v| !v.is_finite()) {
+            return Err(KinError::JointNotFinite { joint: i + 1, value: seed[i] });
         }
         let tol_rot = options.orientation_tolerance_deg.to_radians();
         let max_step = options.max_step_deg.map(f64::to_radians);
@@ -136,13 +167,14 @@ impl Robot {
                 // and solve again for the others, until no more joints drop out.
                 for _ in 0..DOF {
                     let mut dropped = false;
-                    for (i, joint) in self.joints.iter().enumerate() {
+                    for (i, joint) in self.joints().iter().enumerate() {
                         let at_max = q[i] >= joint.max_rad && dq[i] > 0.0;
                         let at_min = q[i] <= joint.min_rad && dq[i] < 0.0;
                         let turns =
                             options.limits == LimitPolicy::HoldOrTurn && whole_turn_into(joint, q[i] + dq[i]).is_some();
                         if (at_max || at_min) && !turns && j.column(i).iter().any(|&v| v != 0.0) {
                             j.column_mut(i).fill(0.0);
+                            limited[i] = true;
                             dropped = true;
                         }
                     }
@@ -162,7 +194,7 @@ impl Robot {
                 *qi += d;
             }
             if options.limits == LimitPolicy::HoldOrTurn {
-                for (qi, joint) in q.iter_mut().zip(&self.joints) {
+                for (qi, joint) in q.iter_mut().zip(self.joints()) {
                     if !joint.within_limits(*qi) {
                         *qi = whole_turn_into(joint, *qi).unwrap_or(*qi);
                     }
@@ -196,7 +228,8 @@ impl Robot {
 fn step(j: &nalgebra::Matrix6<f64>, dx: &Vector6<f64>, inverse: Inverse) -> Vector6<f64> {
     let pinv = match inverse {
         Inverse::Greville => greville(j),
-        Inverse::Damped { lambda } => damped_least_squares(j, lambda),
+        // An SVD that does not converge within its bound falls back to Greville's method.
+        Inverse::Damped { lambda } => damped_least_squares(j, lambda).unwrap_or_else(|| greville(j)),
     };
     pinv * dx
 }
@@ -249,10 +282,10 @@ mod tests {
     #[test]
     fn records_every_iteration() {
         let robot = Robot::builtin("kraft").unwrap();
-        let goal = robot.home.map(|v| v + 0.1);
+        let goal = robot.home().map(|v| v + 0.1);
         let target = robot.tcp_pose(&goal);
         let options = IkOptions { record_iterations: true, ..IkOptions::default() };
-        let sol = robot.ik_numeric(&target, &robot.home, &options).unwrap();
+        let sol = robot.ik_numeric(&target, &robot.home(), &options).unwrap();
         assert!(sol.converged);
         assert_eq!(sol.iterations_q.len(), sol.iterations);
         assert_eq!(sol.iterations_q.last(), Some(&sol.q));
@@ -282,7 +315,7 @@ mod tests {
                 0.0,
                 0.0,
             );
-            let sol = robot.ik_numeric(&target, &robot.home, &IkOptions::default()).unwrap();
+            let sol = robot.ik_numeric(&target, &robot.home(), &IkOptions::default()).unwrap();
             assert!(robot.check_limits(&sol.q).is_ok());
         }
     }
@@ -291,6 +324,21 @@ mod tests {
     fn nan_target_is_an_error() {
         let robot = Robot::builtin("kraft").unwrap();
         let target = Pose::from_xyz_rpy(f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0);
-        assert!(robot.ik_numeric(&target, &robot.home, &IkOptions::default()).is_err());
+        assert!(robot.ik_numeric(&target, &robot.home(), &IkOptions::default()).is_err());
+    }
+
+    #[test]
+    fn options_are_validated() {
+        let robot = Robot::builtin("kraft").unwrap();
+        let target = robot.tcp_pose(&robot.home());
+        for options in [
+            IkOptions { max_iterations: 1_000_000_000, ..IkOptions::default() },
+            IkOptions { position_tolerance_mm: -1.0, ..IkOptions::default() },
+            IkOptions { max_step_deg: Some(f64::NAN), ..IkOptions::default() },
+            IkOptions { inverse: Inverse::Damped { lambda: f64::INFINITY }, ..IkOptions::default() },
+        ] {
+            let e = robot.ik_numeric(&target, &robot.home(), &options).unwrap_err();
+            assert!(matches!(e, KinError::BadOption { .. }), "{e:?}");
+        }
     }
 }

@@ -5,8 +5,8 @@ use std::f64::consts::PI;
 
 use nalgebra::Vector3;
 
+use super::PathProblem;
 use super::{Direction, Plane};
-use crate::PlanError;
 
 /// How the parameter `t` is spread along an arc.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -54,19 +54,15 @@ impl Arc {
         end: Vector3<f64>,
         plane: Plane,
         direction: Direction,
-    ) -> Result<Arc, PlanError> {
+    ) -> Result<Arc, PathProblem> {
         let diameter = plane.project(&(end - start));
         let length = diameter.norm();
         if length < SAME_POINT_MM {
-            let reason = if (end - start).norm() < SAME_POINT_MM {
-                "its diameter is zero (the target is the start)".to_string()
+            return Err(if (end - start).norm() < SAME_POINT_MM {
+                PathProblem::ZeroDiameter
             } else {
-                format!(
-                    "its diameter lies off the {} plane (start and target differ only along its normal)",
-                    plane.name()
-                )
-            };
-            return Err(PlanError::BadPath { reason });
+                PathProblem::DiameterOffPlane { plane }
+            });
         }
         let (first, second, normal) = plane.axes();
         let u = -diameter / length; // angle 0 is the start: centre − r·(diameter direction)
@@ -90,13 +86,11 @@ impl Arc {
     }
 
     /// The arc from `start` through `via` to `end` (the circumcircle of the three points).
-    pub fn through(start: Vector3<f64>, via: Vector3<f64>, end: Vector3<f64>) -> Result<Arc, PlanError> {
+    pub fn through(start: Vector3<f64>, via: Vector3<f64>, end: Vector3<f64>) -> Result<Arc, PathProblem> {
         let (a, b) = (via - start, end - start);
         let normal = a.cross(&b);
         if normal.norm() < SAME_POINT_MM * a.norm().max(b.norm()).max(1.0) {
-            return Err(PlanError::BadPath {
-                reason: "the start, via point and target are collinear or coincide".into(),
-            });
+            return Err(PathProblem::Collinear);
         }
         // Circumcentre of the triangle (start, via, end).
         let centre = start
@@ -131,21 +125,16 @@ impl Arc {
         centre: Vector3<f64>,
         plane: Plane,
         direction: Direction,
-    ) -> Result<Arc, PlanError> {
+    ) -> Result<Arc, PathProblem> {
         if (end - start).norm() > 1e-3 {
-            return Err(PlanError::BadPath {
-                reason: format!(
-                    "a full circle ends where it starts, but the target is {:.3} mm from the start",
-                    (end - start).norm()
-                ),
-            });
+            return Err(PathProblem::CircleNotClosed { gap_mm: (end - start).norm() });
         }
         let (_, _, normal) = plane.axes();
         let mut c = centre;
         c[normal] = start[normal];
         let radius = (start - c).norm();
         if radius < SAME_POINT_MM {
-            return Err(PlanError::BadPath { reason: "the circle's radius is zero (the start is its centre)".into() });
+            return Err(PathProblem::ZeroRadius);
         }
         let u = (start - c) / radius;
         let w = Plane::unit(normal).cross(&u) * direction.sign();

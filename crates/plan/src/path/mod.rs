@@ -9,14 +9,16 @@ mod arc;
 mod plane;
 
 use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
 
 pub use arc::{Arc, Spacing};
 pub use plane::{Direction, Plane};
 
-use crate::PlanError;
-
-/// The shape of a segment's path, as written in a task file.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// The shape of a segment's path, as written in a task file: `"linear"`,
+/// `{ semicircle = { plane = "xy", direction = "+" } }`, `{ arc = { via = [x, y, z] } }` or
+/// `{ circle = { centre = [x, y, z], plane = "yz", direction = "-" } }`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase", deny_unknown_fields)]
 pub enum PathKind {
     /// A straight line (eq. 5.1).
     Linear,
@@ -24,9 +26,33 @@ pub enum PathKind {
     /// coordinate normal to the plane varies linearly (eq. 5.5, the thesis's "var. Z").
     Semicircle { plane: Plane, direction: Direction },
     /// The circle through the start, `via_mm` and the target.
-    Arc { via_mm: Vector3<f64> },
+    Arc {
+        #[serde(rename = "via")]
+        via_mm: [f64; 3],
+    },
     /// A full turn about `centre_mm` in a plane parallel to `plane` through the start.
-    Circle { centre_mm: Vector3<f64>, plane: Plane, direction: Direction },
+    Circle {
+        #[serde(rename = "centre")]
+        centre_mm: [f64; 3],
+        plane: Plane,
+        direction: Direction,
+    },
+}
+
+/// Why a path's geometry cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PathProblem {
+    #[error("the semicircle's diameter is zero (the target is the start)")]
+    ZeroDiameter,
+    #[error("the semicircle's diameter lies off the {} plane (start and target differ only along its normal)", plane.name())]
+    DiameterOffPlane { plane: Plane },
+    #[error("the start, via point and target are collinear or coincide")]
+    Collinear,
+    #[error("a full circle ends where it starts, but the target is {gap_mm:.3} mm from the start")]
+    CircleNotClosed { gap_mm: f64 },
+    #[error("the circle's radius is zero (the start is its centre)")]
+    ZeroRadius,
 }
 
 /// A path made concrete between two positions.
@@ -38,15 +64,15 @@ pub enum PositionPath {
 
 impl PositionPath {
     /// Builds the path from `start_mm` to `end_mm`, checking its geometry.
-    pub fn new(kind: &PathKind, start_mm: Vector3<f64>, end_mm: Vector3<f64>) -> Result<Self, PlanError> {
+    pub fn new(kind: &PathKind, start_mm: Vector3<f64>, end_mm: Vector3<f64>) -> Result<Self, PathProblem> {
         Ok(match *kind {
             PathKind::Linear => PositionPath::Line { start_mm, end_mm },
             PathKind::Semicircle { plane, direction } => {
                 PositionPath::Arc(Arc::semicircle(start_mm, end_mm, plane, direction)?)
             }
-            PathKind::Arc { via_mm } => PositionPath::Arc(Arc::through(start_mm, via_mm, end_mm)?),
+            PathKind::Arc { via_mm } => PositionPath::Arc(Arc::through(start_mm, via_mm.into(), end_mm)?),
             PathKind::Circle { centre_mm, plane, direction } => {
-                PositionPath::Arc(Arc::full_circle(start_mm, end_mm, centre_mm, plane, direction)?)
+                PositionPath::Arc(Arc::full_circle(start_mm, end_mm, centre_mm.into(), plane, direction)?)
             }
         })
     }

@@ -1,9 +1,11 @@
 //! The coordinate planes of the thesis's semicircles (Table 5.1) and their directions.
 
 use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
 
 /// A coordinate plane: its first and second in-plane axes and its normal axis.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Plane {
     /// First axis x, second y, normal z.
     Xy,
@@ -13,10 +15,12 @@ pub enum Plane {
     Yz,
 }
 
-/// Which way a semicircle bulges, or which way a circle turns.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Which way a semicircle bulges, or which way a circle turns: `"+"` or `"-"` in files.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Direction {
+    #[serde(rename = "+")]
     Positive,
+    #[serde(rename = "-", alias = "−")]
     Negative,
 }
 

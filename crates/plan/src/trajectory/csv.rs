@@ -6,39 +6,28 @@ use std::path::Path;
 use trajeto_kin::DOF;
 
 use super::decimal::push_fixed4;
-use super::table::io_error;
-use super::{Trajectory, TrajectoryFileError, write_atomically};
+use super::{Contents, Trajectory, Writable};
+use crate::PlanError;
 use crate::timing::{JointLimits, TimeLaw};
 
 /// The first line of the CSV.
 const CSV_HEADER: &str = "t_s,q1_deg,q2_deg,q3_deg,q4_deg,q5_deg,q6_deg,colliding";
 
 impl Trajectory {
-    /// Writes `t_s,q1_deg,…,q6_deg,colliding` atomically: the time of each point by
-    /// [`TimeLaw`] within `limits` (microseconds), the joints with four decimals, and the
-    /// colliding flag as 0 or 1.
-    pub fn write_csv(&self, limits: &[JointLimits; DOF], path: &Path) -> Result<(), TrajectoryFileError> {
-        let law = self.time_law(limits, path)?;
-        write_atomically(path, |out| self.write_csv_unchecked(&law, out)).map_err(|e| io_error(path, e))
+    /// `t_s,q1_deg,…,q6_deg,colliding`: the time of each point by [`TimeLaw`] within
+    /// `limits` (microseconds), the joints with four decimals, and the colliding flag as 0 or
+    /// 1. Checked: the time law is computed here.
+    pub fn csv_file(&self, limits: &[JointLimits; DOF]) -> Result<Writable<'_>, PlanError> {
+        let law = TimeLaw::new(self.points_deg(), limits)?;
+        Ok(Writable(Contents::Csv(self, law)))
     }
 
-    /// The same CSV to `out`; `file` names it in errors.
-    pub fn write_csv_to(
-        &self,
-        limits: &[JointLimits; DOF],
-        out: &mut dyn Write,
-        file: &Path,
-    ) -> Result<(), TrajectoryFileError> {
-        let law = self.time_law(limits, file)?;
-        self.write_csv_unchecked(&law, out).map_err(|e| io_error(file, e))
+    /// Writes the CSV atomically.
+    pub fn write_csv(&self, limits: &[JointLimits; DOF], path: &Path) -> Result<(), PlanError> {
+        self.csv_file(limits)?.write_to_file(path)
     }
 
-    fn time_law(&self, limits: &[JointLimits; DOF], file: &Path) -> Result<TimeLaw, TrajectoryFileError> {
-        TimeLaw::new(self.points_deg(), limits)
-            .map_err(|source| TrajectoryFileError::Timing { file: file.to_path_buf(), source })
-    }
-
-    fn write_csv_unchecked(&self, law: &TimeLaw, out: &mut dyn Write) -> io::Result<()> {
+    pub(super) fn write_csv_rows(&self, law: &TimeLaw, out: &mut dyn Write) -> io::Result<()> {
         let mut buffer = Vec::with_capacity(1 << 16);
         buffer.extend_from_slice(CSV_HEADER.as_bytes());
         buffer.push(b'\n');

@@ -67,6 +67,21 @@ pub fn reduce(trajectory: &Trajectory, reduction: Reduction) -> Result<Trajector
     Ok(Trajectory { header: trajectory.header.clone(), points_deg, colliding: flags })
 }
 
+/// Keeps points `first..=last` (1-based, as the plan report numbers them), flags included:
+/// one segment of a plan, say.
+pub fn keep_range(trajectory: &Trajectory, first: usize, last: usize) -> Result<Trajectory, EditError> {
+    let len = trajectory.len();
+    if first == 0 || first > last || last > len {
+        return Err(EditError::BadRange { first, last, len });
+    }
+    let range = first - 1..last;
+    Ok(Trajectory {
+        header: trajectory.header.clone(),
+        points_deg: trajectory.points_deg[range.clone()].to_vec(),
+        colliding: trajectory.colliding[range].to_vec(),
+    })
+}
+
 /// The thesis's name for a reduced file: `abc.ref` → `abcsm.ref`.
 pub fn simula_path(path: &Path) -> PathBuf {
     let mut name = path.file_stem().unwrap_or_default().to_os_string();
@@ -183,6 +198,17 @@ mod tests {
         let mut bad = [0.0; DOF];
         bad[2] = f64::NAN;
         assert!(matches!(insert_after(&t, 1, bad), Err(EditError::NonFiniteJoint { joint: 3, .. })));
+    }
+
+    #[test]
+    fn a_range_keeps_its_points_and_flags() {
+        let mut t = numbered(10);
+        t.colliding_mut()[4] = true;
+        let kept = keep_range(&t, 3, 6).unwrap();
+        assert_eq!(firsts(&kept), [2, 3, 4, 5]);
+        assert_eq!(kept.colliding(), [false, false, true, false]);
+        assert_eq!(keep_range(&t, 3, 11), Err(EditError::BadRange { first: 3, last: 11, len: 10 }));
+        assert!(keep_range(&t, 0, 2).is_err() && keep_range(&t, 5, 4).is_err());
     }
 
     #[test]

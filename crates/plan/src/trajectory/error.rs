@@ -1,21 +1,17 @@
 //! What can go wrong with trajectory files and edits.
 
-use std::io;
 use std::path::PathBuf;
 
-use crate::timing::TimingError;
-
-/// Reading or writing a `.ref`, `.esp` or timed CSV file. Lines and columns are 1-based;
-/// `column` is the table's column (1 = `R1` or `X`).
-#[derive(Debug, thiserror::Error)]
+/// A `.ref` or `.esp` file that does not fit the layout, or a trajectory that cannot be
+/// written as one. Lines and columns are 1-based; `column` is the table's column (1 = `R1` or
+/// `X`). Tokens from the file are quoted short.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum TrajectoryFileError {
-    #[error("{}: {source}", file.display())]
-    Io { file: PathBuf, source: io::Error },
-
-    /// A byte sequence that is not UTF-8 (a DOS code page, say).
-    #[error("{}:{line}: not UTF-8 text", file.display())]
-    NotText { file: PathBuf, line: usize },
+    /// The first line is not a trajectory file's title: the file is not one (its content is
+    /// not quoted).
+    #[error("{}: not a trajectory file (its first line is not `---   TRAJETORIA   ---`)", file.display())]
+    NotATrajectory { file: PathBuf },
 
     /// A header or column-name line is not the one the layout has at that place.
     #[error("{}:{line}: expected `{expected}`, found `{found}`", file.display())]
@@ -50,9 +46,9 @@ pub enum TrajectoryFileError {
     #[error("{}: point {point}, column {column} is {value}", file.display())]
     NonFiniteValue { file: PathBuf, point: usize, column: usize, value: f64 },
 
-    /// The time law for the CSV's time column cannot be computed.
-    #[error("{}: {source}", file.display())]
-    Timing { file: PathBuf, source: TimingError },
+    /// A trajectory that names another robot than the one it is used with.
+    #[error("{}: the trajectory is for robot `{named}`, not `{given}`", file.display())]
+    OtherRobot { file: PathBuf, named: String, given: String },
 }
 
 /// An edit of a trajectory that cannot be done. Point numbers are 1-based, as the thesis
@@ -79,4 +75,8 @@ pub enum EditError {
 
     #[error("cannot keep every 0th point")]
     ZeroStride,
+
+    /// A range of points that is not within the trajectory (1-based, inclusive).
+    #[error("points {first}..{last} are not within the trajectory's {len} points (they count from 1)")]
+    BadRange { first: usize, last: usize, len: usize },
 }

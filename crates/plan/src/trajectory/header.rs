@@ -3,7 +3,8 @@
 
 use std::path::Path;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+use trajeto_io::excerpt;
 
 use super::TrajectoryFileError;
 
@@ -36,7 +37,8 @@ pub const LABELS: [&str; 8] = [
 
 /// The header of a trajectory file: the trajectory's name and the files Simula loads with it.
 /// `None` is written `NULO____`.
-#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct Header {
     /// `nome da trajetoria`.
     pub name: Option<String>,
@@ -161,7 +163,7 @@ impl Header {
             file: file.to_path_buf(),
             line,
             expected,
-            found: found.to_string(),
+            found: excerpt(found),
         };
 
         let title = |(n, text): (usize, &str), expected: &'static str| {
@@ -169,9 +171,13 @@ impl Header {
             if matches { Ok(()) } else { Err(mismatch(n, expected, text)) }
         };
 
-        for expected in [TITLE, RULE] {
-            title(next(expected)?, expected)?;
+        // A first line that is not the title: not a trajectory file, whose lines are not ours
+        // to quote.
+        let (_, first) = next(TITLE)?;
+        if !same_words(first, TITLE) {
+            return Err(TrajectoryFileError::NotATrajectory { file: file.to_path_buf() });
         }
+        title(next(RULE)?, RULE)?;
         let mut header = Header::default();
         for (label, field) in LABELS.iter().zip(header.fields_mut()) {
             let (n, text) = next(label)?;

@@ -4,7 +4,8 @@ use serde::Serialize;
 use trajeto_kin::DOF;
 
 use super::{Header, Trajectory};
-use crate::timing::{JointLimits, TimeLaw, TimingError};
+use crate::PlanError;
+use crate::timing::{JointLimits, TimeLaw};
 
 /// The smallest and largest angle a joint takes, deg.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -28,7 +29,7 @@ pub struct TrajectoryInfo {
 
 impl TrajectoryInfo {
     /// Summarises `trajectory`, timing it when `limits` are given.
-    pub fn of(trajectory: &Trajectory, limits: Option<&[JointLimits; DOF]>) -> Result<Self, TimingError> {
+    pub fn of(trajectory: &Trajectory, limits: Option<&[JointLimits; DOF]>) -> Result<Self, PlanError> {
         let duration_s =
             limits.map(|l| TimeLaw::new(trajectory.points_deg(), l)).transpose()?.map(|law| law.duration_s());
         let ranges = if trajectory.is_empty() {

@@ -4,16 +4,18 @@
 use std::io::{self, Write};
 use std::path::Path;
 
+use trajeto_io::excerpt;
+
 use super::TrajectoryFileError;
-use super::atomic::write_atomically;
 use super::decimal::push_fixed4;
 use super::header::{Header, same_words};
 
 /// Numbers per line.
 pub(crate) const COLUMNS: usize = 6;
 
-/// Token after the six numbers that marks a point flagged by the collision checker. Legacy
-/// files never have it, so they read and write back unchanged.
+/// Token after the six numbers that marks a point flagged by the collision checker, written
+/// only when asked for ([`super::RefStyle::Marked`]). Legacy files never have it, so they
+/// read and write back unchanged.
 pub(crate) const COLLIDING_MARK: &str = "*";
 
 /// Values are left-aligned and padded to this width, with at least one blank between columns
@@ -59,7 +61,7 @@ pub(crate) fn parse(text: &str, file: &Path, columns: Columns) -> Result<Table, 
             file: file.to_path_buf(),
             line: n,
             expected: columns.0,
-            found: names.to_string(),
+            found: excerpt(names),
         });
     }
 
@@ -85,14 +87,14 @@ fn parse_row(line: &str, n: usize, file: &Path) -> Result<([f64; COLUMNS], bool)
             file: file.to_path_buf(),
             line: n,
             column: column + 1,
-            text: token.to_string(),
+            text: excerpt(token),
         })?;
         if !value.is_finite() {
             return Err(TrajectoryFileError::NonFinite {
                 file: file.to_path_buf(),
                 line: n,
                 column: column + 1,
-                text: token.to_string(),
+                text: excerpt(token),
             });
         }
         *slot = value;
@@ -101,7 +103,7 @@ fn parse_row(line: &str, n: usize, file: &Path) -> Result<([f64; COLUMNS], bool)
         None => false,
         Some(COLLIDING_MARK) if count == COLUMNS => true,
         Some(token) if count == COLUMNS && token.parse::<f64>().is_err() => {
-            return Err(TrajectoryFileError::BadMark { file: file.to_path_buf(), line: n, text: token.to_string() });
+            return Err(TrajectoryFileError::BadMark { file: file.to_path_buf(), line: n, text: excerpt(token) });
         }
         Some(_) => {
             count += 1;
@@ -128,23 +130,13 @@ pub(crate) struct TableRef<'a, const N: usize> {
     pub(crate) columns: Columns,
     pub(crate) rows: &'a [[f64; N]],
     pub(crate) colliding: &'a [bool],
+    /// Append the colliding mark to flagged rows (an extension; off for legacy files).
+    pub(crate) marks: bool,
 }
 
 impl<const N: usize> TableRef<'_, N> {
-    /// Validates, then writes `path` atomically.
-    pub(crate) fn write_file(&self, path: &Path) -> Result<(), TrajectoryFileError> {
-        self.validate(path)?;
-        write_atomically(path, |out| self.write_unchecked(out)).map_err(|source| io_error(path, source))
-    }
-
-    /// Validates, then writes to `out`; `file` names it in errors.
-    pub(crate) fn write_to(&self, out: &mut dyn Write, file: &Path) -> Result<(), TrajectoryFileError> {
-        self.validate(file)?;
-        self.write_unchecked(out).map_err(|source| io_error(file, source))
-    }
-
     /// Everything that could make the text unreadable is caught before a byte is written.
-    fn validate(&self, file: &Path) -> Result<(), TrajectoryFileError> {
+    pub(crate) fn validate(&self, file: &Path) -> Result<(), TrajectoryFileError> {
         self.header.validate(file)?;
         for (i, row) in self.rows.iter().enumerate() {
             if let Some(column) = row.iter().position(|v| !v.is_finite()) {
@@ -159,7 +151,8 @@ impl<const N: usize> TableRef<'_, N> {
         Ok(())
     }
 
-    fn write_unchecked(&self, out: &mut dyn Write) -> io::Result<()> {
+    /// Writes a table [`TableRef::validate`] accepted.
+    pub(crate) fn write(&self, out: &mut dyn Write) -> io::Result<()> {
         let mut buffer = Vec::with_capacity(CHUNK_BYTES + 256);
         self.header.write(&mut buffer);
         buffer.extend_from_slice(self.columns.0.as_bytes());
@@ -173,7 +166,7 @@ impl<const N: usize> TableRef<'_, N> {
                     buffer.extend(std::iter::repeat_n(b' ', pad));
                 }
             }
-            if colliding {
+            if colliding && self.marks {
                 buffer.push(b' ');
                 buffer.extend_from_slice(COLLIDING_MARK.as_bytes());
             }
@@ -186,8 +179,4 @@ impl<const N: usize> TableRef<'_, N> {
         out.write_all(&buffer)?;
         out.flush()
     }
-}
-
-pub(crate) fn io_error(file: &Path, source: io::Error) -> TrajectoryFileError {
-    TrajectoryFileError::Io { file: file.to_path_buf(), source }
 }

@@ -1,24 +1,27 @@
 //! `trajeto fk --robot R q1 … q6 [--points] [--jacobian] [--json]`; without angles, one
-//! configuration per line of standard input (`{"q_deg":[…]}` or six numbers).
+//! configuration per line of standard input (`{"q_deg":[…]}` or six numbers). A bad line is
+//! answered in place (an error line, or `{"ok":false,"error":…}` with `--json`) and the next
+//! one read; the command then exits 1.
 
 use std::io::Write;
 
 use clap::Args;
-use miette::{IntoDiagnostic, Result, miette};
 use serde::{Deserialize, Serialize};
 use trajeto_kin::{JointVector, Robot};
 
 use crate::Outcome;
+use crate::error::{CliError, CliResult};
 use crate::format;
 use crate::input;
+use crate::output::Out;
 
 #[derive(Debug, Args)]
 pub struct FkArgs {
-    /// Built-in robot name or description file.
-    #[arg(long)]
+    /// Built-in robot name (manutec-r3, kraft) or description file.
+    #[arg(long, value_name = "NAME|FILE")]
     robot: String,
     /// Joint angles q1 … q6 in degrees; read from standard input when absent.
-    #[arg(allow_negative_numbers = true)]
+    #[arg(allow_negative_numbers = true, value_name = "Q_DEG")]
     q_deg: Vec<f64>,
     /// Also the points of interest O0… of the local-vector model.
     #[arg(long)]
@@ -35,6 +38,7 @@ pub struct FkArgs {
 }
 
 #[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
 struct FkLine {
     q_deg: Vec<f64>,
 }
@@ -57,29 +61,51 @@ struct FkJson<'a> {
     points: Option<Vec<PointJson<'a>>>,
 }
 
-pub fn run(args: FkArgs) -> Result<Outcome> {
-    let robot = Robot::load(&args.robot).into_diagnostic()?;
-    let stdout = std::io::stdout();
-    let mut out = std::io::BufWriter::new(stdout.lock());
+/// A line that could not be answered.
+#[derive(Serialize)]
+pub struct Failed {
+    pub ok: bool,
+    pub error: String,
+}
+
+pub fn run(args: FkArgs, out: &mut Out) -> CliResult<Outcome> {
+    let robot = Robot::load(&args.robot)?;
     if !args.q_deg.is_empty() {
-        let q = input::joints(&robot, &args.q_deg, args.strict, "joints")?;
-        write_one(&robot, &q, &args, &mut out)?;
-    } else {
-        input::for_each_stdin_line(|n, line| {
-            let q_deg = if line.starts_with('{') {
-                serde_json::from_str::<FkLine>(line).map_err(|e| miette!("stdin line {n}: {e}"))?.q_deg
-            } else {
-                input::numbers(line).map_err(|e| miette!("stdin line {n}: {e}"))?
-            };
-            let q = input::joints(&robot, &q_deg, args.strict, &format!("stdin line {n}"))?;
-            write_one(&robot, &q, &args, &mut out)
-        })?;
+        let q = input::joints(&robot, &args.q_deg, args.strict, "joints").map_err(CliError::usage)?;
+        write_one(&robot, &q, &args, out)?;
+        return Ok(Outcome::Success);
     }
-    out.flush().into_diagnostic()?;
+    let batch = input::for_each_stdin_line("joint angles", |n, line| {
+        let q = parse_line(line).and_then(|q_deg| input::joints(&robot, &q_deg, args.strict, "joints"));
+        match q {
+            Ok(q) => write_one(&robot, &q, &args, out).map(|()| true),
+            Err(error) => answer_failure(out, args.json, &format!("line {n}: {error}")).map(|()| false),
+        }
+    })?;
+    batch.outcome()?;
     Ok(Outcome::Success)
 }
 
-fn write_one(robot: &Robot, q: &JointVector, args: &FkArgs, out: &mut impl Write) -> Result<()> {
+fn parse_line(line: &str) -> Result<Vec<f64>, String> {
+    if line.starts_with('{') {
+        serde_json::from_str::<FkLine>(line).map(|l| l.q_deg).map_err(|e| e.to_string())
+    } else {
+        input::numbers(line)
+    }
+}
+
+/// A batch line's failure, in place of its answer.
+pub fn answer_failure(out: &mut Out, json: bool, error: &str) -> CliResult<()> {
+    if json {
+        serde_json::to_writer(&mut *out, &Failed { ok: false, error: error.to_string() })?;
+        writeln!(out)?;
+    } else {
+        writeln!(out, "error: {error}")?;
+    }
+    Ok(())
+}
+
+fn write_one(robot: &Robot, q: &JointVector, args: &FkArgs, out: &mut Out) -> CliResult<()> {
     let pose = robot.tcp_pose(q);
     let jacobian = args.jacobian.then(|| robot.jacobian(q));
     let points = args.points.then(|| robot.points_of_interest(q));
@@ -91,29 +117,29 @@ fn write_one(robot: &Robot, q: &JointVector, args: &FkArgs, out: &mut impl Write
             jacobian: jacobian.as_ref().map(format::rows),
             points: points.as_ref().map(|p| {
                 robot
-                    .points
+                    .points()
                     .iter()
                     .zip(p)
                     .map(|(poi, v)| PointJson { name: &poi.name, xyz_mm: [v.x, v.y, v.z] })
                     .collect()
             }),
         };
-        serde_json::to_writer(&mut *out, &json).into_diagnostic()?;
-        writeln!(out).into_diagnostic()?;
+        serde_json::to_writer(&mut *out, &json)?;
+        writeln!(out)?;
         return Ok(());
     }
     let q_deg = q.map(f64::to_degrees);
-    writeln!(out, "q    {} °", format::joints_line(&q_deg)).into_diagnostic()?;
-    writeln!(out, "TCP  {}", format::pose_line(&pose)).into_diagnostic()?;
-    writeln!(out, "T =\n{}", format::matrix4(&pose.to_matrix4())).into_diagnostic()?;
+    writeln!(out, "q    {} °", format::joints_line(&q_deg))?;
+    writeln!(out, "TCP  {}", format::pose_line(&pose))?;
+    writeln!(out, "T =\n{}", format::matrix4(&pose.to_matrix4()))?;
     if let Some(p) = points {
-        writeln!(out, "points of interest (mm):").into_diagnostic()?;
-        for (poi, v) in robot.points.iter().zip(&p) {
-            writeln!(out, "  {:<4} {:10.3} {:10.3} {:10.3}", poi.name, v.x, v.y, v.z).into_diagnostic()?;
+        writeln!(out, "points of interest (mm):")?;
+        for (poi, v) in robot.points().iter().zip(&p) {
+            writeln!(out, "  {:<4} {:10.3} {:10.3} {:10.3}", poi.name, v.x, v.y, v.z)?;
         }
     }
     if let Some(j) = jacobian {
-        writeln!(out, "Jacobian (world frame, at the TCP):\n{}", format::jacobian(&j)).into_diagnostic()?;
+        writeln!(out, "Jacobian (world frame, at the TCP):\n{}", format::jacobian(&j))?;
     }
     Ok(())
 }

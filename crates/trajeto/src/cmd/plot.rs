@@ -1,18 +1,21 @@
-//! `trajeto plot A.ref -o joints.svg|.png` (joint evolution) and
-//! `trajeto plot A.ref --spatial xy|xz|yz -o p.svg` (the TCP trace projected). Points flagged
+//! `trajeto plot A.ref -o joints.svg|.png` (joint evolution),
+//! `trajeto plot A.ref --spatial xy|xz|yz -o p.svg` (the TCP trace projected) and
+//! `trajeto plot A.esp --spatial xz -o p.svg` (a spatial trace as it is). Points flagged
 //! colliding are drawn red.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
-use miette::{IntoDiagnostic, Result, miette};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use trajeto_kin::Robot;
-use trajeto_plan::trajectory::{SpatialTrace, write_atomically};
+use trajeto_io::write_atomically;
+use trajeto_plan::trajectory::{SpatialTrace, Trajectory};
 
 use crate::Outcome;
-use crate::cmd::trajectory::read;
+use crate::args::RobotChoice;
+use crate::error::{CliError, CliResult};
+use crate::output::Out;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Projection {
@@ -23,15 +26,16 @@ enum Projection {
 
 #[derive(Debug, Args)]
 pub struct PlotArgs {
+    /// A joint trajectory (.ref), or a spatial trace (.esp) with --spatial.
+    #[arg(value_name = "IN.ref|IN.esp")]
     input: PathBuf,
-    /// Plot the TCP trace projected on a plane instead of the joints.
+    /// Plot the TCP trace projected on this plane instead of the joints.
     #[arg(long, value_enum)]
     spatial: Option<Projection>,
-    /// Robot for the spatial trace (a .ref file does not name it).
-    #[arg(long, default_value = "manutec-r3")]
-    robot: String,
+    #[command(flatten)]
+    robot: RobotChoice,
     /// Output image: .svg or .png.
-    #[arg(short, long)]
+    #[arg(short, long, value_name = "OUT.svg|OUT.png")]
     output: PathBuf,
 }
 
@@ -45,6 +49,13 @@ const JOINT_COLOURS: [RGBColor; 6] = [
     RGBColor(140, 86, 75),
     RGBColor(23, 190, 207),
 ];
+
+/// The image formats, from the output's extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Format {
+    Svg,
+    Png,
+}
 
 /// What is drawn: the lines, their labels, and which points collide.
 struct Figure {
@@ -64,105 +75,131 @@ struct Series {
     points: Vec<(f64, f64)>,
 }
 
-#[allow(clippy::print_stdout)]
-pub fn run(args: PlotArgs) -> Result<Outcome> {
-    let t = read(&args.input)?;
-    if t.is_empty() {
-        return Err(miette!("{}: no points to plot", args.input.display()));
-    }
-    let colliding = t.colliding().to_vec();
-    let (title, x_label, y_label, series) = match args.spatial {
-        None => {
-            let series = (0..6)
-                .map(|j| Series {
-                    label: format!("R{}", j + 1),
-                    colour: JOINT_COLOURS[j],
-                    points: t.points_deg().iter().enumerate().map(|(i, q)| ((i + 1) as f64, q[j])).collect(),
-                })
-                .collect();
-            ("joint evolution".to_string(), "point".to_string(), "angle (deg)".to_string(), series)
-        }
-        Some(p) => {
-            let robot = Robot::load(&args.robot).into_diagnostic()?;
-            let trace = SpatialTrace::of(&t, &robot);
-            let (a, b, names) = match p {
-                Projection::Xy => (0, 1, ("x", "y")),
-                Projection::Xz => (0, 2, ("x", "z")),
-                Projection::Yz => (1, 2, ("y", "z")),
-            };
-            let points = trace.points_mm().iter().map(|v| (v[a], v[b])).collect();
-            let series = vec![Series { label: "TCP".into(), colour: JOINT_COLOURS[0], points }];
-            (
-                format!("spatial trace, {}-{} plane", names.0, names.1),
-                format!("{} (mm)", names.0),
-                format!("{} (mm)", names.1),
-                series,
-            )
+fn is_esp(path: &Path) -> bool {
+    path.extension().is_some_and(|e| e.eq_ignore_ascii_case("esp"))
+}
+
+pub fn run(args: PlotArgs, out: &mut Out) -> CliResult<Outcome> {
+    let format = match args.output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        Some("svg") => Format::Svg,
+        Some("png") => Format::Png,
+        _ => return Err(CliError::usage(format!("{}: the image must end in .svg or .png", args.output.display()))),
+    };
+    let mut outputs = trajeto_io::Outputs::new();
+    outputs.input("input", &args.input);
+    outputs.claim("image", &args.output)?;
+    let figure = match (args.spatial, is_esp(&args.input)) {
+        (None, true) => return Err(CliError::usage("a spatial trace (.esp) is plotted with --spatial xy|xz|yz")),
+        (None, false) => joints_figure(&Trajectory::read_ref(&args.input)?, &args.input)?,
+        (Some(p), true) => spatial_figure(&SpatialTrace::read_esp(&args.input)?, p, &args.input)?,
+        (Some(p), false) => {
+            let source = std::sync::Arc::new(trajeto_io::Disk::unbounded());
+            let t = Trajectory::read_ref_from(source.as_ref(), &args.input)?;
+            let given = trajeto_app::Given { robot: args.robot.robot.as_deref(), cell: None, needs_cell: false };
+            let project = trajeto_app::Project::for_trajectory(source, &t, &args.input, given)?;
+            spatial_figure(&SpatialTrace::of(&t, project.robot()), p, &args.input)?
         }
     };
-    let figure = Figure {
-        title: format!("{} — {title}", args.input.display()),
-        x_label,
-        y_label,
-        series,
-        colliding,
-        equal_axes: args.spatial.is_some(),
-    };
-    render(&args.output, &figure)?;
-    println!("{}", args.output.display());
+    let bytes = render(&figure, format)?;
+    write_atomically(&args.output, |w| w.write_all(&bytes))?;
+    writeln!(out, "{}", args.output.display())?;
     Ok(Outcome::Success)
 }
 
-fn render(output: &Path, figure: &Figure) -> Result<()> {
+fn joints_figure(t: &Trajectory, input: &Path) -> CliResult<Figure> {
+    if t.is_empty() {
+        return Err(CliError::message(format!("{}: no points to plot", input.display())));
+    }
+    let series = (0..6)
+        .map(|j| Series {
+            label: format!("R{}", j + 1),
+            colour: JOINT_COLOURS[j],
+            points: t.points_deg().iter().enumerate().map(|(i, q)| ((i + 1) as f64, q[j])).collect(),
+        })
+        .collect();
+    Ok(Figure {
+        title: format!("{} — joint evolution", input.display()),
+        x_label: "point".into(),
+        y_label: "angle (deg)".into(),
+        series,
+        colliding: t.colliding().to_vec(),
+        equal_axes: false,
+    })
+}
+
+fn spatial_figure(trace: &SpatialTrace, projection: Projection, input: &Path) -> CliResult<Figure> {
+    if trace.is_empty() {
+        return Err(CliError::message(format!("{}: no points to plot", input.display())));
+    }
+    let (a, b, names) = match projection {
+        Projection::Xy => (0, 1, ("x", "y")),
+        Projection::Xz => (0, 2, ("x", "z")),
+        Projection::Yz => (1, 2, ("y", "z")),
+    };
+    let points = trace.points_mm().iter().map(|v| (v[a], v[b])).collect();
+    Ok(Figure {
+        title: format!("{} — spatial trace, {}-{} plane", input.display(), names.0, names.1),
+        x_label: format!("{} (mm)", names.0),
+        y_label: format!("{} (mm)", names.1),
+        series: vec![Series { label: "TCP".into(), colour: JOINT_COLOURS[0], points }],
+        colliding: trace.colliding().to_vec(),
+        equal_axes: true,
+    })
+}
+
+/// The figure as SVG text or PNG bytes.
+fn render(figure: &Figure, format: Format) -> CliResult<Vec<u8>> {
     plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
-        .map_err(|_| miette!("embedded font is unreadable"))?;
-    let extension = output.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    match extension.as_deref() {
-        Some("svg") => {
+        .map_err(|_| CliError::message("the embedded font is unreadable"))?;
+    match format {
+        Format::Svg => {
             let mut svg = String::new();
             {
                 let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
                 draw(&root, figure)?;
+                root.present().map_err(|e| CliError::message(format!("drawing failed: {e}")))?;
             }
-            write_atomically(output, |w| w.write_all(svg.as_bytes())).map_err(|e| miette!("{}: {e}", output.display()))
+            Ok(svg.into_bytes())
         }
-        Some("png") => {
+        Format::Png => {
             let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
             {
                 let root = BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area();
                 draw(&root, figure)?;
-                root.present().map_err(|e| miette!("{}: {e}", output.display()))?;
+                root.present().map_err(|e| CliError::message(format!("drawing failed: {e}")))?;
             }
-            write_atomically(output, |w| {
-                use image::ImageEncoder;
-                image::codecs::png::PngEncoder::new(w)
-                    .write_image(&rgb, SIZE.0, SIZE.1, image::ColorType::Rgb8)
-                    .map_err(std::io::Error::other)
-            })
-            .map_err(|e| miette!("{}: {e}", output.display()))
+            let mut bytes = Vec::new();
+            let mut encoder = png::Encoder::new(&mut bytes, SIZE.0, SIZE.1);
+            encoder.set_color(png::ColorType::Rgb);
+            encoder.set_depth(png::BitDepth::Eight);
+            let mut writer = encoder.write_header().map_err(|e| CliError::message(format!("PNG: {e}")))?;
+            writer.write_image_data(&rgb).map_err(|e| CliError::message(format!("PNG: {e}")))?;
+            writer.finish().map_err(|e| CliError::message(format!("PNG: {e}")))?;
+            Ok(bytes)
         }
-        _ => Err(miette!("{}: the image must end in .svg or .png", output.display())),
     }
 }
 
-fn draw<B: DrawingBackend>(root: &DrawingArea<B, Shift>, figure: &Figure) -> Result<()> {
+fn draw<B: DrawingBackend>(root: &DrawingArea<B, Shift>, figure: &Figure) -> CliResult<()> {
     let Figure { title, x_label, y_label, series, colliding, equal_axes } = figure;
-    let err = |e: DrawingAreaErrorKind<B::ErrorType>| miette!("drawing failed: {e}");
+    let err = |e: DrawingAreaErrorKind<B::ErrorType>| CliError::message(format!("drawing failed: {e}"));
     root.fill(&WHITE).map_err(err)?;
+    // The plot on the left, the legend in its own column on the right, so it never covers a
+    // curve.
+    let (plot_area, legend_area) = root.split_horizontally(SIZE.0 - 110);
     let all = series.iter().flat_map(|s| s.points.iter());
     let (mut x0, mut x1, mut y0, mut y1) = all
         .fold((f64::MAX, f64::MIN, f64::MAX, f64::MIN), |(a, b, c, d), &(x, y)| {
             (a.min(x), b.max(x), c.min(y), d.max(y))
         });
     if *equal_axes {
-        // Same scale on both axes so the trace keeps its shape.
         let half = 0.5 * (x1 - x0).max(y1 - y0).max(1.0);
         let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
         (x0, x1, y0, y1) = (cx - half, cx + half, cy - half, cy + half);
     }
     let pad = |a: f64, b: f64| 0.05 * (b - a).max(1e-6);
     let (px, py) = (pad(x0, x1), pad(y0, y1));
-    let mut chart = ChartBuilder::on(root)
+    let mut chart = ChartBuilder::on(&plot_area)
         .caption(title, ("sans-serif", 22))
         .margin(15)
         .x_label_area_size(45)
@@ -171,12 +208,7 @@ fn draw<B: DrawingBackend>(root: &DrawingArea<B, Shift>, figure: &Figure) -> Res
         .map_err(err)?;
     chart.configure_mesh().x_desc(x_label).y_desc(y_label).label_style(("sans-serif", 14)).draw().map_err(err)?;
     for s in series {
-        let colour = s.colour;
-        chart
-            .draw_series(LineSeries::new(s.points.iter().copied(), colour.stroke_width(2)))
-            .map_err(err)?
-            .label(s.label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+        chart.draw_series(LineSeries::new(s.points.iter().copied(), s.colour.stroke_width(2))).map_err(err)?;
         // Red over every run of colliding points (and the step into it).
         let mut run: Vec<(f64, f64)> = Vec::new();
         for (i, p) in s.points.iter().enumerate() {
@@ -193,12 +225,14 @@ fn draw<B: DrawingBackend>(root: &DrawingArea<B, Shift>, figure: &Figure) -> Res
             chart.draw_series(LineSeries::new(run, RED.stroke_width(3))).map_err(err)?;
         }
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()
-        .map_err(err)?;
+    let labels = series
+        .iter()
+        .map(|s| (s.label.as_str(), s.colour))
+        .chain(colliding.iter().any(|&c| c).then_some(("colliding", RED)));
+    for (row, (label, colour)) in labels.enumerate() {
+        let y = 60 + 24 * row as i32;
+        legend_area.draw(&PathElement::new(vec![(5, y), (30, y)], colour.stroke_width(3))).map_err(err)?;
+        legend_area.draw(&Text::new(label.to_string(), (36, y - 8), ("sans-serif", 15))).map_err(err)?;
+    }
     Ok(())
 }

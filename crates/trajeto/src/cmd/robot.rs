@@ -1,11 +1,14 @@
 //! `trajeto robot list | show NAME|FILE`.
 
+use std::io::Write;
+
 use clap::{Args, Subcommand};
-use miette::{IntoDiagnostic, Result};
-use serde::Serialize;
-use trajeto_kin::Robot;
+use trajeto_kin::{Robot, RobotDescription};
 
 use crate::Outcome;
+use crate::error::CliResult;
+use crate::format::{joints_line, pose_line};
+use crate::output::Out;
 
 #[derive(Debug, Subcommand)]
 pub enum RobotCommand {
@@ -17,94 +20,52 @@ pub enum RobotCommand {
 
 #[derive(Debug, Args)]
 pub struct ListArgs {
-    /// Machine-readable output.
+    /// One JSON array of `{"name", "description"}`.
     #[arg(long)]
     json: bool,
 }
 
 #[derive(Debug, Args)]
 pub struct ShowArgs {
-    /// Built-in name or description file.
+    /// Built-in name (manutec-r3, kraft) or description file (.toml).
+    #[arg(value_name = "NAME|FILE")]
     robot: String,
+    /// The description as JSON (the description file's fields).
     #[arg(long)]
     json: bool,
 }
 
-#[derive(Serialize)]
-struct JointJson {
-    name: String,
-    d_mm: f64,
-    a_mm: f64,
-    alpha_deg: f64,
-    theta_offset_deg: f64,
-    min_deg: f64,
-    max_deg: f64,
-    max_speed_deg_s: f64,
-    max_accel_deg_s2: f64,
-}
-
-#[derive(Serialize)]
-struct RobotJson {
-    name: String,
-    description: String,
-    home_deg: [f64; 6],
-    base: [f64; 6],
-    tool: [f64; 6],
-    joints: Vec<JointJson>,
-    points: Vec<String>,
-    body_parts: usize,
-}
-
-#[allow(clippy::print_stdout)]
-pub fn run(command: RobotCommand) -> Result<Outcome> {
+pub fn run(command: RobotCommand, out: &mut Out) -> CliResult<Outcome> {
     match command {
         RobotCommand::List(args) => {
-            let robots: Vec<Robot> =
-                Robot::builtin_names().map(Robot::builtin).collect::<Result<_, _>>().into_diagnostic()?;
+            let robots: Vec<Robot> = Robot::builtin_names().map(Robot::builtin).collect::<Result<_, _>>()?;
             if args.json {
-                let list: Vec<_> =
-                    robots.iter().map(|r| serde_json::json!({"name": r.name, "description": r.description})).collect();
-                println!("{}", serde_json::to_string(&list).into_diagnostic()?);
+                let list: Vec<_> = robots
+                    .iter()
+                    .map(|r| serde_json::json!({"name": r.name(), "description": r.description()}))
+                    .collect();
+                writeln!(out, "{}", serde_json::to_string(&list)?)?;
             } else {
                 for r in robots {
-                    println!("{:<12} {}", r.name, r.description);
+                    writeln!(out, "{:<12} {}", r.name(), r.description())?;
                 }
             }
         }
         RobotCommand::Show(args) => {
-            let robot = Robot::load(&args.robot).into_diagnostic()?;
-            let json = RobotJson {
-                name: robot.name.clone(),
-                description: robot.description.clone(),
-                home_deg: robot.home.map(f64::to_degrees),
-                base: robot.base.to_array(),
-                tool: robot.tool.to_array(),
-                joints: robot
-                    .joints
-                    .iter()
-                    .map(|j| JointJson {
-                        name: j.name.clone(),
-                        d_mm: j.dh.d_mm(),
-                        a_mm: j.dh.a_mm(),
-                        alpha_deg: j.dh.alpha_rad().to_degrees(),
-                        theta_offset_deg: j.dh.theta_offset_rad().to_degrees(),
-                        min_deg: j.min_rad.to_degrees(),
-                        max_deg: j.max_rad.to_degrees(),
-                        max_speed_deg_s: j.max_speed_rad_s.to_degrees(),
-                        max_accel_deg_s2: j.max_accel_rad_s2.to_degrees(),
-                    })
-                    .collect(),
-                points: robot.points.iter().map(|p| p.name.clone()).collect(),
-                body_parts: robot.body.len(),
-            };
+            let robot = Robot::load(&args.robot)?;
+            let d: RobotDescription = robot.to_description();
             if args.json {
-                println!("{}", serde_json::to_string(&json).into_diagnostic()?);
+                writeln!(out, "{}", serde_json::to_string(&d)?)?;
                 return Ok(Outcome::Success);
             }
-            println!("{} — {}", json.name, json.description);
-            println!("joint        d mm      a mm   alpha °  offset °     min °     max °  speed °/s  accel °/s²");
-            for j in &json.joints {
-                println!(
+            writeln!(out, "{} — {} ({:?} DH)", d.name, d.description, d.convention)?;
+            writeln!(
+                out,
+                "joint        d mm      a mm   alpha °  offset °     min °     max °  speed °/s  accel °/s²"
+            )?;
+            for j in &d.joints {
+                writeln!(
+                    out,
                     "{:<6} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>10.1} {:>11.1}",
                     j.name,
                     j.d_mm,
@@ -115,13 +76,14 @@ pub fn run(command: RobotCommand) -> Result<Outcome> {
                     j.max_deg,
                     j.max_speed_deg_s,
                     j.max_accel_deg_s2
-                );
+                )?;
             }
-            println!("home  {}", crate::format::joints_line(&json.home_deg));
-            println!("base  {}", crate::format::pose_line(&robot.base));
-            println!("tool  {}", crate::format::pose_line(&robot.tool));
-            println!("points of interest: {}", json.points.join(" "));
-            println!("body parts: {}", json.body_parts);
+            writeln!(out, "home  {}", joints_line(&d.home_deg))?;
+            writeln!(out, "base  {}", pose_line(&robot.mounting().base))?;
+            writeln!(out, "tool  {}", pose_line(&robot.mounting().tool))?;
+            let points: Vec<&str> = d.points.iter().map(|p| p.name.as_str()).collect();
+            writeln!(out, "points of interest: {}", points.join(" "))?;
+            writeln!(out, "body parts: {}", d.body.len())?;
         }
     }
     Ok(Outcome::Success)

@@ -1,17 +1,20 @@
 //! `trajeto scene compile | show | render | collide` (the thesis's Obstáculo).
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
-use miette::{IntoDiagnostic, Result, miette};
-use trajeto_kin::{Pose, Robot};
-use trajeto_scene::{
-    Cell, CellObject, Drawing, EnvironmentData, Object, RenderOptions, Role, View, collide_objects, read_def,
-};
+use trajeto_app::{Project, is_def, stage_json};
+use trajeto_io::{Disk, Outputs};
+use trajeto_kin::{PoseData, Robot};
+use trajeto_scene::{Drawing, EnvironmentData, RenderOptions, View, collide_objects, read_def};
 
 use crate::Outcome;
-use crate::cmd::plan::write_json;
+use crate::args::{Margin, view};
+use crate::error::{CliError, CliResult};
+use crate::format::count;
 use crate::input;
+use crate::output::Out;
 
 #[derive(Debug, Subcommand)]
 pub enum SceneCommand {
@@ -21,25 +24,29 @@ pub enum SceneCommand {
     Show(ShowArgs),
     /// Draw the plan, face, left and isometric views as SVG.
     Render(RenderArgs),
-    /// Whether two objects, each at its own file's pose, collide.
+    /// Whether two objects, each at its own file's pose, collide (exit code 4 when they do).
     Collide(CollideArgs),
 }
 
 #[derive(Debug, Args)]
 pub struct CompileArgs {
     /// A cell (.toml) or a definition file (.def).
+    #[arg(value_name = "CELL.toml|FILE.def")]
     input: PathBuf,
-    #[arg(short, long)]
+    /// The compiled cell (.json).
+    #[arg(short, long, value_name = "OUT.json")]
     output: PathBuf,
 }
 
 #[derive(Debug, Args)]
 pub struct ShowArgs {
     /// A cell (.toml) or a definition file (.def).
+    #[arg(value_name = "CELL.toml|FILE.def")]
     input: PathBuf,
     /// Also the poses in the world.
     #[arg(long)]
     world: bool,
+    /// Every part as JSON.
     #[arg(long)]
     json: bool,
 }
@@ -47,148 +54,126 @@ pub struct ShowArgs {
 #[derive(Debug, Args)]
 pub struct RenderArgs {
     /// A cell (.toml) or a definition file (.def).
+    #[arg(value_name = "CELL.toml|FILE.def")]
     input: PathBuf,
-    /// Views to draw: plan (looking down −z), face (along +x), left (along −y), iso.
-    #[arg(long, value_delimiter = ',', default_value = "plan,face,left,iso")]
-    view: Vec<String>,
-    /// Draw this robot (a cell's own robot is drawn anyway).
-    #[arg(long)]
+    /// Views to draw: plan (looking down −z), face (along +x), left (along −y), iso (or
+    /// isometric).
+    #[arg(long, value_delimiter = ',', default_value = "plan,face,left,iso", value_parser = view())]
+    view: Vec<View>,
+    /// Draw this robot (a cell's own robot is drawn anyway): a built-in name or a file.
+    #[arg(long, value_name = "NAME|FILE")]
     robot: Option<String>,
     /// Joints (deg) to draw the robot at; its home by default.
-    #[arg(long, num_args = 6, allow_negative_numbers = true)]
+    #[arg(long, num_args = 6, allow_negative_numbers = true, value_name = "Q_DEG")]
     joints: Option<Vec<f64>>,
-    #[arg(short, long)]
+    /// The drawing (.svg).
+    #[arg(short, long, value_name = "OUT.svg")]
     output: PathBuf,
 }
 
 #[derive(Debug, Args)]
 pub struct CollideArgs {
+    /// The first object (.def).
+    #[arg(value_name = "A.def")]
     a: PathBuf,
+    /// The second object (.def).
+    #[arg(value_name = "B.def")]
     b: PathBuf,
-    /// Safety margin, mm, added to every test.
-    #[arg(long, default_value_t = 0.0)]
-    safety: f64,
-    #[arg(long, default_value = "thesis")]
-    engine: String,
+    #[command(flatten)]
+    margin: Margin,
+    /// The verdict, the part pairs and the distance as JSON.
     #[arg(long)]
     json: bool,
 }
 
-/// A cell file, or a single definition file as a cell of one obstacle.
-fn load_scene(path: &Path) -> Result<Cell> {
-    if !is_def(path) {
-        return Cell::load(path).into_diagnostic();
-    }
-    let object = read_def(path).into_diagnostic()?;
-    let mut cell = Cell::empty("manutec-r3");
-    cell.objects.push(CellObject { role: Role::Obstacle, object, mount: Pose::IDENTITY });
-    Ok(cell)
+/// Outputs checked against the input before any work.
+fn claim(input: &Path, what: &str, output: &Path) -> CliResult<Outputs> {
+    let mut outputs = Outputs::new();
+    outputs.input("input", input);
+    outputs.claim(what, output)?;
+    Ok(outputs)
 }
 
-fn is_def(path: &Path) -> bool {
-    path.extension().is_some_and(|e| e.eq_ignore_ascii_case("def"))
-}
-
-#[allow(clippy::print_stdout)]
-pub fn run(command: SceneCommand) -> Result<Outcome> {
+pub fn run(command: SceneCommand, out: &mut Out) -> CliResult<Outcome> {
+    let disk = Disk::unbounded();
     match command {
         SceneCommand::Compile(args) => {
-            let cell = load_scene(&args.input)?;
-            let compiled = cell.compile();
-            write_json(&args.output, &compiled)?;
-            println!("{} primitives: {}", compiled.parts.len(), args.output.display());
+            let mut outputs = claim(&args.input, "compiled cell", &args.output)?;
+            let compiled = Project::open_scene(&disk, &args.input)?.compile();
+            stage_json(&mut outputs, &args.output, &compiled)?;
+            outputs.commit()?;
+            writeln!(out, "{}: {}", count(compiled.parts.len(), "primitive"), args.output.display())?;
         }
         SceneCommand::Show(args) => {
             let data = if is_def(&args.input) {
-                EnvironmentData::of_object(&read_def(&args.input).into_diagnostic()?, &Pose::IDENTITY)
+                EnvironmentData::of_object(&read_def(&args.input)?, &trajeto_kin::Pose::IDENTITY)
             } else {
-                let cell = Cell::load(&args.input).into_diagnostic()?;
-                let robot = cell.robot().into_diagnostic()?;
-                EnvironmentData::of_cell(&cell, &robot.flange_pose(&robot.home))
+                let cell = Project::open_scene(&disk, &args.input)?;
+                let robot = cell.robot()?;
+                EnvironmentData::of_cell(&cell, &robot.flange_pose(&robot.home()))
             };
             if args.json {
-                println!("{}", serde_json::to_string(&data).into_diagnostic()?);
+                writeln!(out, "{}", serde_json::to_string(&data)?)?;
                 return Ok(Outcome::Success);
             }
-            let pose = |p: &trajeto_scene::PoseData| {
+            let pose = |p: &PoseData| {
                 let v: Vec<String> = p.xyz_mm.iter().chain(&p.rpy_deg).map(|n| format!("{:9.2}", n.0)).collect();
                 v.join(" ")
             };
             let header = "      x mm      y mm      z mm       ψ °       θ °       φ °";
-            println!("{:<24} {:<9} {:<14} {header}", "part", "kind", "file");
+            writeln!(out, "{:<40} {:<9} {:<14} {header}", "part", "kind", "file")?;
             for p in &data.parts {
-                println!(
-                    "{:<24} {:<9} {:<14} {}",
-                    p.name,
-                    format!("{:?}", p.kind).to_lowercase(),
-                    p.file,
-                    pose(&p.local)
-                );
+                let kind = format!("{:?}", p.kind).to_lowercase();
+                writeln!(out, "{:<40} {:<9} {:<14} {}", p.path, kind, p.file, pose(&p.local))?;
                 if args.world {
-                    println!("{:<24} {:<9} {:<14} {}", "", "", "  in the world", pose(&p.world));
+                    writeln!(out, "{:<40} {:<9} {:<14} {}", "", "", "  in the world", pose(&p.world))?;
                 }
             }
         }
         SceneCommand::Render(args) => {
-            let views: Vec<View> = args
-                .view
-                .iter()
-                .map(|v| {
-                    if v.eq_ignore_ascii_case("iso") {
-                        Ok(View::Isometric)
-                    } else {
-                        v.parse::<View>().into_diagnostic()
-                    }
-                })
-                .collect::<Result<_>>()?;
-            let cell = load_scene(&args.input)?;
-            let robot = match (&args.robot, is_def(&args.input)) {
-                (Some(name), _) => {
-                    let mut r = Robot::load(name).into_diagnostic()?;
-                    if !is_def(&args.input) {
-                        cell.apply_to(&mut r);
-                    }
-                    Some(r)
-                }
-                (None, false) => Some(cell.robot().into_diagnostic()?),
-                (None, true) => None,
+            if !args.output.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg")) {
+                return Err(CliError::usage(format!("{}: the drawing is SVG: name it .svg", args.output.display())));
+            }
+            let outputs = claim(&args.input, "drawing", &args.output)?;
+            let cell = Project::open_scene(&disk, &args.input)?;
+            let robot = match (&args.robot, cell.robot.is_some()) {
+                (Some(name), _) => Some(Robot::load(name)?.with_mounting(cell.mounting)),
+                (None, true) => Some(cell.robot()?),
+                (None, false) => None,
             };
             let drawing = match &robot {
                 Some(r) => {
                     let q = match &args.joints {
-                        Some(q) => input::joints(r, q, false, "--joints")?,
-                        None => r.home,
+                        Some(q) => input::joints(r, q, false, "--joints").map_err(CliError::usage)?,
+                        None => r.home(),
                     };
                     Drawing::of_cell(&cell, Some((r, &q)))
                 }
-                None if args.joints.is_some() => return Err(miette!("--joints needs --robot")),
+                None if args.joints.is_some() => return Err(CliError::usage("--joints needs --robot")),
                 None => Drawing::of_cell(&cell, None),
             };
-            let svg = drawing.to_svg(&views, &RenderOptions::default());
-            trajeto_plan::trajectory::write_atomically(&args.output, |w| w.write_all(svg.as_bytes()))
-                .map_err(|e| miette!("{}: {e}", args.output.display()))?;
-            println!("{}", args.output.display());
+            let svg = drawing.to_svg(&args.view, &RenderOptions::default());
+            let mut outputs = outputs;
+            outputs.stage(&args.output, |w| w.write_all(svg.as_bytes()))?;
+            outputs.commit()?;
+            writeln!(out, "{}", args.output.display())?;
         }
         SceneCommand::Collide(args) => {
-            let engine = args.engine.parse().into_diagnostic()?;
-            if !(args.safety.is_finite() && args.safety >= 0.0) {
-                return Err(miette!("--safety must be a non-negative number of mm"));
-            }
-            let (a, b): (Object, Object) = (read_def(&args.a).into_diagnostic()?, read_def(&args.b).into_diagnostic()?);
-            let result = collide_objects(&a, &b, args.safety, engine);
+            let (a, b) = (read_def(&args.a)?, read_def(&args.b)?);
+            let result = collide_objects(&a, &b, args.margin.safety, args.margin.engine);
             if args.json {
-                println!("{}", serde_json::to_string(&result).into_diagnostic()?);
+                writeln!(out, "{}", serde_json::to_string(&result)?)?;
             } else {
                 if result.collide {
-                    println!("collide: {} part pairs", result.pairs.len());
+                    writeln!(out, "collide: {}", count(result.pairs.len(), "part pair"))?;
                     for [p, q] in &result.pairs {
-                        println!("  {p}  ×  {q}");
+                        writeln!(out, "  {p}  ×  {q}")?;
                     }
                 } else {
-                    println!("free");
+                    writeln!(out, "free")?;
                 }
                 if let Some(d) = result.distance_mm {
-                    println!("minimum distance {d:.3} mm");
+                    writeln!(out, "minimum distance {d:.3} mm")?;
                 }
             }
             return Ok(if result.collide { Outcome::Collision } else { Outcome::Success });

@@ -1,110 +1,142 @@
 //! The trajectory file tools (Annex VIII.1): `interp`, `join`, `reduce`, `spatial`, `info`,
-//! `edit`.
+//! `edit`. Each refuses an output that would overwrite one of its inputs, and a copy saved in
+//! another directory keeps naming the same cell files.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use clap::{Args, ValueEnum};
-use miette::{IntoDiagnostic, Result, WrapErr, miette};
-use trajeto_kin::Robot;
+use trajeto_app::{Given, Project, rebase_links};
+use trajeto_io::{Disk, Outputs};
+use trajeto_plan::Job;
 use trajeto_plan::interp::{Filter, InterpOptions, filter, interpolate};
 use trajeto_plan::timing::JointLimits;
-use trajeto_plan::trajectory::{self, Reduction, SpatialTrace, Trajectory, TrajectoryInfo};
+use trajeto_plan::trajectory::{self, Reduction, RefStyle, SpatialTrace, Trajectory, TrajectoryInfo};
 
 use crate::Outcome;
-use crate::format;
+use crate::args::{RobotChoice, TrajectoryInput};
+use crate::error::{CliError, CliResult};
+use crate::format::{self, count};
+use crate::output::Out;
 
-/// A `.ref` file, read with its name in any error.
-pub fn read(path: &Path) -> Result<Trajectory> {
-    Trajectory::read_ref(path).into_diagnostic()
-}
-
-/// Writes a trajectory under the output file's name (its stem becomes the header's name).
-fn write(mut t: Trajectory, output: &Path) -> Result<()> {
+/// Writes `t` at `output` under the output's name, its links moved from `source`'s
+/// directory, refusing an output that is one of `inputs`.
+fn write(mut t: Trajectory, output: &Path, source: &Path, inputs: &[&Path]) -> CliResult<()> {
+    let mut outputs = Outputs::new();
+    for input in inputs {
+        outputs.input("input", input);
+    }
+    outputs.claim("output", output)?;
     if let Some(stem) = output.file_stem() {
         t.header.name = Some(stem.to_string_lossy().into_owned());
     }
-    t.write_ref(output).into_diagnostic()
+    rebase_links(&mut t.header, source, output);
+    let file = t.ref_file(output, RefStyle::Legacy)?;
+    outputs.stage(output, |w| file.write(w))?;
+    outputs.commit()?;
+    Ok(())
+}
+
+/// A trajectory and the project its header names, with `robot` where it names none; the
+/// cell's objects are not read.
+fn open_for_robot(path: &Path, robot: &RobotChoice) -> CliResult<(Trajectory, Project)> {
+    let source = Arc::new(Disk::unbounded());
+    let t = Trajectory::read_ref_from(source.as_ref(), path)?;
+    let given = Given { robot: robot.robot.as_deref(), cell: None, needs_cell: false };
+    let project = Project::for_trajectory(source, &t, path, given)?;
+    Ok((t, project))
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum FilterKind {
+    /// Keep the interpolated points as they are.
     None,
+    /// `w(i) = (a − |i|)/a²` (eqs. 5.12–5.13), as the thesis.
     Triangular,
+    /// Equal weights over the same points.
     Rectangular,
 }
 
 #[derive(Debug, Args)]
 pub struct InterpArgs {
     /// Via points (.ref).
+    #[arg(value_name = "VIA.ref")]
     via: PathBuf,
     /// Speed setting V_it: 1 … 10 for 10 % … 100 %.
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, value_name = "1..10", default_value_t = 10)]
     speed: u8,
-    /// Step of the joint that moves most, per point, at speed 10, deg.
-    #[arg(long, default_value_t = 10.0)]
+    /// Step of the joint that moves most, per point, at speed 10, deg. The default, 0.1 mrad
+    /// (0.0057296°), is the step of the thesis's Tables 5.8–5.9 (run at speed 9); its worked
+    /// example (Tables 5.4–5.6) reads V_it as degrees: --step-deg 10.
+    #[arg(long, value_name = "DEG", default_value_t = InterpOptions::default().full_speed_step_deg)]
     step_deg: f64,
+    /// Smoothing window (§5.2.2).
     #[arg(long, value_enum, default_value_t = FilterKind::Triangular)]
     filter: FilterKind,
-    /// Filter half-width a, in points.
-    #[arg(long, default_value_t = 5)]
+    /// Filter half-width a, in points (1 to 1000).
+    #[arg(long, value_name = "A", default_value_t = 5)]
     window: usize,
-    #[arg(short, long)]
+    /// The interpolated trajectory (.ref).
+    #[arg(short, long, value_name = "OUT.ref")]
     output: PathBuf,
 }
 
-#[allow(clippy::print_stdout)]
-pub fn interp(args: InterpArgs) -> Result<Outcome> {
-    let via = read(&args.via)?;
+pub fn interp(args: InterpArgs, out: &mut Out) -> CliResult<Outcome> {
+    let via = Trajectory::read_ref(&args.via)?;
     let options = InterpOptions { speed: args.speed, full_speed_step_deg: args.step_deg };
+    options.validate().map_err(|e| CliError::usage(e.to_string()))?;
     let window = match args.filter {
         FilterKind::None => Filter::None,
         FilterKind::Triangular => Filter::Triangular { a: args.window },
         FilterKind::Rectangular => Filter::Rectangular { a: args.window },
     };
-    let at = |e| miette!("{}: {e}", args.via.display());
-    let points = filter(&interpolate(via.points_deg(), &options).map_err(at)?, window).map_err(at)?;
-    let count = points.len();
+    let points = filter(&interpolate(via.points_deg(), &options, &mut Job::unattended())?, window)?;
+    let count_out = points.len();
     let mut header = via.header.clone();
     header.previous = via.header.name.clone();
-    write(Trajectory::new(header, points), &args.output)?;
-    println!("{} via points -> {count} points: {}", via.len(), args.output.display());
+    write(Trajectory::new(header, points), &args.output, &args.via, &[&args.via])?;
+    writeln!(out, "{} -> {}: {}", count(via.len(), "via point"), count(count_out, "point"), args.output.display())?;
     Ok(Outcome::Success)
 }
 
 #[derive(Debug, Args)]
 pub struct JoinArgs {
-    /// Trajectories to concatenate, in order.
-    #[arg(required = true, num_args = 1..)]
+    /// Trajectories (.ref) to concatenate, in order.
+    #[arg(required = true, num_args = 1.., value_name = "PART.ref")]
     parts: Vec<PathBuf>,
-    #[arg(short, long)]
+    /// The joined trajectory (.ref).
+    #[arg(short, long, value_name = "OUT.ref")]
     output: PathBuf,
 }
 
-#[allow(clippy::print_stdout)]
-pub fn join(args: JoinArgs) -> Result<Outcome> {
-    let parts: Vec<Trajectory> = args.parts.iter().map(|p| read(p)).collect::<Result<_>>()?;
-    let joined = trajectory::join(&parts.iter().collect::<Vec<_>>()).into_diagnostic()?;
-    let count = joined.len();
-    write(joined, &args.output)?;
-    println!("{} files -> {count} points: {}", parts.len(), args.output.display());
+pub fn join(args: JoinArgs, out: &mut Out) -> CliResult<Outcome> {
+    let parts: Vec<Trajectory> = args.parts.iter().map(|p| Trajectory::read_ref(p)).collect::<Result<_, _>>()?;
+    let joined = trajectory::join(&parts.iter().collect::<Vec<_>>())?;
+    let count_out = joined.len();
+    let inputs: Vec<&Path> = args.parts.iter().map(PathBuf::as_path).collect();
+    write(joined, &args.output, &args.parts[0], &inputs)?;
+    writeln!(out, "{} -> {}: {}", count(parts.len(), "file"), count(count_out, "point"), args.output.display())?;
     Ok(Outcome::Success)
 }
 
 #[derive(Debug, Args)]
 #[command(group(clap::ArgGroup::new("how").required(true).args(["keep", "every", "range"])))]
 pub struct ReduceArgs {
+    /// The trajectory (.ref).
+    #[arg(value_name = "IN.ref")]
     input: PathBuf,
     /// Keep N points evenly spaced, the first and last among them.
-    #[arg(long)]
+    #[arg(long, value_name = "N")]
     keep: Option<usize>,
     /// Keep every K-th point and the last.
-    #[arg(long)]
+    #[arg(long, value_name = "K")]
     every: Option<usize>,
     /// Keep only points FIRST..LAST (1-based, inclusive), e.g. one segment of a plan report.
-    #[arg(long, value_parser = parse_range)]
+    #[arg(long, value_name = "FIRST..LAST", value_parser = parse_range)]
     range: Option<(usize, usize)>,
-    /// Output; `<input>sm.ref` beside the input by default, as the thesis names it.
-    #[arg(short, long)]
+    /// Output (.ref); `<input>sm.ref` beside the input by default, as the thesis names it.
+    #[arg(short, long, value_name = "OUT.ref")]
     output: Option<PathBuf>,
 }
 
@@ -118,95 +150,91 @@ fn parse_range(s: &str) -> Result<(usize, usize), String> {
     Ok((first, last))
 }
 
-#[allow(clippy::print_stdout)]
-pub fn reduce(args: ReduceArgs) -> Result<Outcome> {
-    let input = read(&args.input)?;
+pub fn reduce(args: ReduceArgs, out: &mut Out) -> CliResult<Outcome> {
+    let input = Trajectory::read_ref(&args.input)?;
     let reduced = match (args.keep, args.every, args.range) {
-        (Some(n), _, _) => trajectory::reduce(&input, Reduction::Keep(n)).into_diagnostic()?,
-        (_, Some(k), _) => trajectory::reduce(&input, Reduction::Every(k)).into_diagnostic()?,
-        (_, _, Some((first, last))) => {
-            if last > input.len() {
-                return Err(miette!(
-                    "{}: point {last} does not exist: the trajectory has {} points",
-                    args.input.display(),
-                    input.len()
-                ));
-            }
-            let points = input.points_deg()[first - 1..last].to_vec();
-            let colliding = input.colliding()[first - 1..last].to_vec();
-            Trajectory::with_colliding(input.header.clone(), points, colliding)
-                .ok_or_else(|| miette!("internal: points and flags differ in length"))?
-        }
-        _ => return Err(miette!("give one of --keep N, --every K or --range FIRST..LAST")),
+        (Some(n), _, _) => trajectory::reduce(&input, Reduction::Keep(n))?,
+        (_, Some(k), _) => trajectory::reduce(&input, Reduction::Every(k))?,
+        (_, _, Some((first, last))) => trajectory::keep_range(&input, first, last)?,
+        _ => return Err(CliError::usage("give one of --keep N, --every K or --range FIRST..LAST")),
     };
     let output = args.output.unwrap_or_else(|| trajectory::simula_path(&args.input));
-    let count = reduced.len();
-    write(reduced, &output)?;
-    println!("{} points -> {count} points: {}", input.len(), output.display());
+    let count_out = reduced.len();
+    write(reduced, &output, &args.input, &[&args.input])?;
+    writeln!(out, "{} -> {}: {}", count(input.len(), "point"), count(count_out, "point"), output.display())?;
     Ok(Outcome::Success)
 }
 
 #[derive(Debug, Args)]
 pub struct SpatialArgs {
-    input: PathBuf,
-    /// Robot the trajectory is for (a .ref file does not name it).
-    #[arg(long, default_value = "manutec-r3")]
-    robot: String,
-    #[arg(short, long)]
+    #[command(flatten)]
+    input: TrajectoryInput,
+    #[command(flatten)]
+    robot: RobotChoice,
+    /// The spatial trace (.esp).
+    #[arg(short, long, value_name = "OUT.esp")]
     output: PathBuf,
 }
 
-#[allow(clippy::print_stdout)]
-pub fn spatial(args: SpatialArgs) -> Result<Outcome> {
-    let robot = Robot::load(&args.robot).into_diagnostic()?;
-    let t = read(&args.input)?;
-    SpatialTrace::of(&t, &robot).write_esp(&args.output).into_diagnostic()?;
-    println!("{} points: {}", t.len(), args.output.display());
+pub fn spatial(args: SpatialArgs, out: &mut Out) -> CliResult<Outcome> {
+    let path = &args.input.trajectory;
+    let mut outputs = Outputs::new();
+    outputs.input("trajectory", path);
+    outputs.claim("spatial trace", &args.output)?;
+    let (t, project) = open_for_robot(path, &args.robot)?;
+    let mut trace = SpatialTrace::of(&t, project.robot());
+    rebase_links(&mut trace.header, path, &args.output);
+    let file = trace.esp_file(&args.output, RefStyle::Legacy)?;
+    outputs.stage(&args.output, |w| file.write(w))?;
+    outputs.commit()?;
+    writeln!(out, "{}: {}", count(t.len(), "point"), args.output.display())?;
     Ok(Outcome::Success)
 }
 
 #[derive(Debug, Args)]
 pub struct InfoArgs {
-    input: PathBuf,
-    /// Robot whose joint speeds time the trajectory.
-    #[arg(long, default_value = "manutec-r3")]
-    robot: String,
+    #[command(flatten)]
+    input: TrajectoryInput,
+    #[command(flatten)]
+    robot: RobotChoice,
+    /// The summary as JSON.
     #[arg(long)]
     json: bool,
 }
 
-#[allow(clippy::print_stdout)]
-pub fn info(args: InfoArgs) -> Result<Outcome> {
-    let robot = Robot::load(&args.robot).into_diagnostic()?;
-    let t = read(&args.input)?;
-    let limits = JointLimits::of(&robot).into_diagnostic()?;
-    let info =
-        TrajectoryInfo::of(&t, Some(&limits)).into_diagnostic().wrap_err_with(|| args.input.display().to_string())?;
+pub fn info(args: InfoArgs, out: &mut Out) -> CliResult<Outcome> {
+    let (t, project) = open_for_robot(&args.input.trajectory, &args.robot)?;
+    let limits = JointLimits::of(project.robot());
+    let info = TrajectoryInfo::of(&t, Some(&limits))?;
     if args.json {
-        println!("{}", serde_json::to_string(&info).into_diagnostic()?);
+        writeln!(out, "{}", serde_json::to_string(&info)?)?;
         return Ok(Outcome::Success);
     }
     let h = &info.header;
     let show = |v: &Option<String>| v.clone().unwrap_or_else(|| "-".into());
-    println!(
-        "name        {}{}",
-        show(&h.name),
-        if h.incomplete { "  (INCOMPLETE: planning stopped early)" } else { "" }
-    );
-    println!("previous    {}", show(&h.previous));
-    println!(
+    let incomplete = if h.incomplete { "  (INCOMPLETE: planning stopped early)" } else { "" };
+    writeln!(out, "name        {}{incomplete}", show(&h.name))?;
+    writeln!(out, "previous    {}", show(&h.previous))?;
+    writeln!(
+        out,
         "correction  {}   module {}   panel {}",
         show(&h.positioning_correction),
         show(&h.actuation_module),
         show(&h.panel)
-    );
-    println!("obstacles   {}   tool {}   mobile base {}", show(&h.obstacles), show(&h.tool), show(&h.mobile_base));
-    println!("points      {} ({} flagged colliding)", info.points, info.colliding_points);
+    )?;
+    writeln!(
+        out,
+        "obstacles   {}   tool {}   mobile base {}",
+        show(&h.obstacles),
+        show(&h.tool),
+        show(&h.mobile_base)
+    )?;
+    writeln!(out, "points      {} ({} flagged colliding)", info.points, info.colliding_points)?;
     if let Some(d) = info.duration_s {
-        println!("duration    {d:.3} s for {} (synchronised trapezoidal timing)", robot.name);
+        writeln!(out, "duration    {d:.3} s for {} (synchronised trapezoidal timing)", project.robot().name())?;
     }
     for (j, r) in info.ranges.iter().enumerate() {
-        println!("joint {}     {:>10.4} … {:>10.4} °", j + 1, r.min_deg, r.max_deg);
+        writeln!(out, "joint {}     {:>10.4} … {:>10.4} °", j + 1, r.min_deg, r.max_deg)?;
     }
     Ok(Outcome::Success)
 }
@@ -214,6 +242,8 @@ pub fn info(args: InfoArgs) -> Result<Outcome> {
 #[derive(Debug, Args)]
 #[command(group(clap::ArgGroup::new("what").required(true).args(["delete", "insert_after"])))]
 pub struct EditArgs {
+    /// The trajectory (.ref).
+    #[arg(value_name = "IN.ref")]
     input: PathBuf,
     /// Delete point I (1-based).
     #[arg(long, value_name = "I")]
@@ -221,33 +251,32 @@ pub struct EditArgs {
     /// Insert, after point I, the joints that follow (deg): `--insert-after I q1 … q6`.
     #[arg(long, value_name = "I")]
     insert_after: Option<usize>,
-    /// The joints to insert.
-    #[arg(allow_negative_numbers = true, requires = "insert_after")]
+    /// The joints to insert, deg.
+    #[arg(allow_negative_numbers = true, requires = "insert_after", value_name = "Q_DEG")]
     q_deg: Vec<f64>,
-    #[arg(short, long)]
+    /// The edited trajectory (.ref); it may be the input.
+    #[arg(short, long, value_name = "OUT.ref")]
     output: PathBuf,
 }
 
-#[allow(clippy::print_stdout)]
-pub fn edit(args: EditArgs) -> Result<Outcome> {
-    let input = read(&args.input)?;
+pub fn edit(args: EditArgs, out: &mut Out) -> CliResult<Outcome> {
+    let input = Trajectory::read_ref(&args.input)?;
     let edited = match (args.delete, args.insert_after) {
-        (Some(i), _) => trajectory::delete_point(&input, i).into_diagnostic()?,
+        (Some(i), _) => trajectory::delete_point(&input, i)?,
         (_, Some(i)) => {
-            let q: [f64; 6] = args
-                .q_deg
-                .as_slice()
-                .try_into()
-                .map_err(|_| miette!("--insert-after needs 6 joint values, got {}", args.q_deg.len()))?;
-            trajectory::insert_after(&input, i, q).into_diagnostic()?
+            let q: [f64; 6] = args.q_deg.as_slice().try_into().map_err(|_| {
+                CliError::usage(format!("--insert-after needs 6 joint values, got {}", args.q_deg.len()))
+            })?;
+            trajectory::insert_after(&input, i, q)?
         }
-        _ => return Err(miette!("give --delete I or --insert-after I q1 … q6")),
+        _ => return Err(CliError::usage("give --delete I or --insert-after I q1 … q6")),
     };
-    let count = edited.len();
-    write(edited, &args.output)?;
-    println!("{} points -> {count} points: {}", input.len(), args.output.display());
+    let count_out = edited.len();
+    // An edit may be saved over its input: the file keeps its kind, and it is replaced whole.
+    write(edited, &args.output, &args.input, &[])?;
+    writeln!(out, "{} -> {}: {}", count(input.len(), "point"), count(count_out, "point"), args.output.display())?;
     if let Some(i) = args.insert_after {
-        println!("inserted after point {i}: {}", format::joints_line(&args.q_deg));
+        writeln!(out, "inserted after point {i}: {}", format::joints_line(&args.q_deg))?;
     }
     Ok(Outcome::Success)
 }

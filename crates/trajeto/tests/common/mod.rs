@@ -51,3 +51,9 @@ pub fn assert_fails_with(o: &Output, pieces: &[&str]) {
     }
     assert!(!text.contains("panicked"), "{text}");
 }
+
+/// Asserts a usage error: exit 2, and a message with every piece.
+pub fn assert_usage_error(o: &Output, pieces: &[&str]) {
+    assert_eq!(o.status.code(), Some(2), "expected a usage error (exit 2): {}{}", stderr(o), stdout(o));
+    assert_fails_with(o, pieces);
+}

@@ -1,6 +1,8 @@
-//! Numbers as reports print them.
+//! Numbers and poses as reports print them.
 
 use serde::{Deserialize, Serialize, Serializer};
+
+use crate::Pose;
 
 /// A length (mm) or angle (deg) in a report: rounded to a millionth, and written as an
 /// integer when whole, so that `15.0` prints as `15` and `1099.9999999999998` as `1100`.
@@ -28,8 +30,29 @@ impl Serialize for Number {
 }
 
 /// Three numbers: a position or a set of angles.
-pub(crate) fn triple(v: [f64; 3]) -> [Number; 3] {
+pub fn triple(v: [f64; 3]) -> [Number; 3] {
     v.map(Number)
+}
+
+/// A position and roll-pitch-yaw angles, as reports print them.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PoseData {
+    pub xyz_mm: [Number; 3],
+    /// `[ψ, θ, φ]`.
+    pub rpy_deg: [Number; 3],
+}
+
+impl From<&Pose> for PoseData {
+    fn from(pose: &Pose) -> Self {
+        Self { xyz_mm: triple(pose.xyz()), rpy_deg: triple(pose.rpy()) }
+    }
+}
+
+impl PoseData {
+    /// From `[x, y, z, ψ, θ, φ]` (mm, deg), as written.
+    pub fn from_array(v: [f64; 6]) -> Self {
+        Self { xyz_mm: triple([v[0], v[1], v[2]]), rpy_deg: triple([v[3], v[4], v[5]]) }
+    }
 }
 
 #[cfg(test)]

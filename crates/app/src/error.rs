@@ -1,0 +1,76 @@
+//! The error of the service layer.
+
+use std::path::PathBuf;
+
+use trajeto_io::{ErrorKind, FileError};
+use trajeto_kin::KinError;
+use trajeto_plan::PlanError;
+use trajeto_scene::SceneError;
+
+/// What can go wrong in a service call. Every error of the crates below converts into it and
+/// stays its source, so a caller can show the whole chain ([`trajeto_io::message_chain`]).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum AppError {
+    #[error(transparent)]
+    File(#[from] FileError),
+
+    #[error(transparent)]
+    Robot(#[from] KinError),
+
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+
+    #[error(transparent)]
+    Plan(#[from] PlanError),
+
+    /// A task and its cell name different robots.
+    #[error("{task}: the task's robot is `{task_robot}` but its cell {} is for `{cell_robot}`", cell.display())]
+    RobotMismatch { task: String, task_robot: String, cell: PathBuf, cell_robot: String },
+
+    /// The cell a task names could not be read.
+    #[error("{task}: the task's `cell` = {}", cell.display())]
+    TaskCell { task: String, cell: PathBuf, source: Box<SceneError> },
+
+    /// Nothing names the robot a trajectory is for.
+    #[error("{}: the trajectory names no robot (no cell in its header, no robot in its module slot): give the robot", trajectory.display())]
+    NoRobot { trajectory: PathBuf },
+
+    /// The robot given is not the one the trajectory names.
+    #[error("{}: the trajectory is for robot `{named}`, not `{given}`", trajectory.display())]
+    OtherRobot { trajectory: PathBuf, named: String, given: String },
+
+    /// The cell a trajectory's header names could not be read.
+    #[error("{}: the cell its header names", trajectory.display())]
+    HeaderCell { trajectory: PathBuf, source: Box<SceneError> },
+
+    /// The header names a base correction file, which trajeto does not read: checking
+    /// without it would check another cell than the one meant.
+    #[error("{}: the header names the base correction `{name}`, which trajeto does not read; give the cell (with its `base`)", trajectory.display())]
+    BaseCorrection { trajectory: PathBuf, name: String },
+
+    /// A cell that a trajectory's legacy header cannot name.
+    #[error("a trajectory's header cannot name this cell: {what}; save the cell as a cell file")]
+    HeaderCannotName { what: String },
+
+    /// An output that could not be made into JSON.
+    #[error("{}: cannot write the JSON", path.display())]
+    Json { path: PathBuf, source: serde_json::Error },
+}
+
+impl AppError {
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            AppError::File(e) => e.kind(),
+            AppError::Robot(e) => e.kind(),
+            AppError::Scene(e) => e.kind(),
+            AppError::TaskCell { source, .. } | AppError::HeaderCell { source, .. } => source.kind(),
+            AppError::Plan(e) => e.kind(),
+            AppError::RobotMismatch { .. } | AppError::OtherRobot { .. } | AppError::BaseCorrection { .. } => {
+                ErrorKind::Conflict
+            }
+            AppError::NoRobot { .. } | AppError::HeaderCannotName { .. } => ErrorKind::BadInput,
+            AppError::Json { .. } => ErrorKind::Internal,
+        }
+    }
+}

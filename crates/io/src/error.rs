@@ -1,0 +1,100 @@
+//! Errors of reading and writing files.
+
+use std::io;
+use std::path::PathBuf;
+
+use crate::ErrorKind;
+
+/// A file that could not be read or written. The I/O error, where there is one, is the
+/// error's source (its message is not repeated in this one's).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum FileError {
+    #[error("{}: no such file", path.display())]
+    NotFound { path: PathBuf },
+
+    /// A device, a FIFO, a directory or a socket where a regular file is expected.
+    #[error("{}: not a regular file", path.display())]
+    NotRegular { path: PathBuf },
+
+    #[error("{}: larger than the {limit} bytes such a file may have", path.display())]
+    TooLarge { path: PathBuf, limit: u64 },
+
+    /// A path that leads out of the directory the caller bounded the files to (with `..`,
+    /// an absolute path or a symbolic link).
+    #[error("{}: outside the directory {} that files are read from and written to", path.display(), root.display())]
+    OutsideRoot { path: PathBuf, root: PathBuf },
+
+    /// Text that is not UTF-8; `line` is the 1-based line of the first bad byte.
+    #[error("{}:{line}: not UTF-8 text", path.display())]
+    NotText { path: PathBuf, line: usize },
+
+    #[error("{}: cannot read", path.display())]
+    Read { path: PathBuf, source: io::Error },
+
+    #[error("{}: cannot write", path.display())]
+    Write { path: PathBuf, source: io::Error },
+
+    /// An output that is also an input, or two outputs that are one file.
+    #[error("{}: the {what} would overwrite the {other}; choose another file", path.display())]
+    Clash { path: PathBuf, what: String, other: String },
+
+    /// A symbolic link whose target does not exist, given as an output.
+    #[error("{}: a symbolic link to a file that does not exist", path.display())]
+    DanglingLink { path: PathBuf },
+
+    /// A file that changed on disk since it was read, where the caller asked not to overwrite
+    /// such a change.
+    #[error("{}: changed on disk since it was read", path.display())]
+    Changed { path: PathBuf },
+}
+
+impl FileError {
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            FileError::NotFound { .. } => ErrorKind::NotFound,
+            FileError::NotRegular { .. } | FileError::OutsideRoot { .. } | FileError::Clash { .. } => {
+                ErrorKind::Refused
+            }
+            FileError::TooLarge { .. } | FileError::NotText { .. } | FileError::DanglingLink { .. } => {
+                ErrorKind::BadInput
+            }
+            FileError::Changed { .. } => ErrorKind::Conflict,
+            FileError::Read { source, .. } | FileError::Write { source, .. } => match source.kind() {
+                io::ErrorKind::NotFound => ErrorKind::NotFound,
+                io::ErrorKind::PermissionDenied => ErrorKind::Refused,
+                _ => ErrorKind::Internal,
+            },
+        }
+    }
+
+    /// The file the error is about.
+    pub fn path(&self) -> &std::path::Path {
+        match self {
+            FileError::NotFound { path }
+            | FileError::NotRegular { path }
+            | FileError::TooLarge { path, .. }
+            | FileError::OutsideRoot { path, .. }
+            | FileError::NotText { path, .. }
+            | FileError::Read { path, .. }
+            | FileError::Write { path, .. }
+            | FileError::Clash { path, .. }
+            | FileError::DanglingLink { path }
+            | FileError::Changed { path } => path,
+        }
+    }
+
+    /// A read error, with "no such file" told apart.
+    pub fn read(path: impl Into<PathBuf>, source: io::Error) -> Self {
+        let path = path.into();
+        if source.kind() == io::ErrorKind::NotFound {
+            FileError::NotFound { path }
+        } else {
+            FileError::Read { path, source }
+        }
+    }
+
+    pub fn write(path: impl Into<PathBuf>, source: io::Error) -> Self {
+        FileError::Write { path: path.into(), source }
+    }
+}

@@ -1,0 +1,74 @@
+//! Arguments several commands share, parsed and checked in one place: clap refuses a bad
+//! value with the valid ones listed, and exits 2.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use clap::builder::{PossibleValuesParser, TypedValueParser};
+use trajeto_plan::DEFAULT_SAFETY_MM;
+use trajeto_plan::check::MAX_SAFETY_MM;
+use trajeto_scene::{CollisionTest, Engine, View};
+
+/// The collision engine and safety margin.
+#[derive(Debug, Clone, Args)]
+pub struct Margin {
+    /// Safety margin added to every collision test, mm (the thesis's "variável de
+    /// segurança"; its Trajeto used 0.05).
+    #[arg(long, value_name = "MM", default_value_t = DEFAULT_SAFETY_MM, value_parser = safety)]
+    pub safety: f64,
+    /// Collision engine: the thesis's spherical envelopes (fast, conservative) or exact
+    /// geometry (the true distance).
+    #[arg(long, default_value = "thesis", value_parser = engine())]
+    pub engine: Engine,
+}
+
+/// The collision tests to run, with the margin.
+#[derive(Debug, Clone, Args)]
+pub struct Tests {
+    /// Comma-separated collision tests (Annex VIII.2.4).
+    #[arg(long, value_delimiter = ',', default_value = "all", value_parser = test())]
+    pub tests: Vec<CollisionTest>,
+    #[command(flatten)]
+    pub margin: Margin,
+}
+
+/// The robot, where a file may not name it.
+#[derive(Debug, Clone, Args)]
+pub struct RobotChoice {
+    /// Robot: a built-in name (manutec-r3, kraft) or a description file. Needed only where
+    /// the trajectory names none (its header names its cell or robot when trajeto planned it).
+    #[arg(long, value_name = "NAME|FILE")]
+    pub robot: Option<String>,
+}
+
+/// A trajectory to read.
+#[derive(Debug, Clone, Args)]
+pub struct TrajectoryInput {
+    /// The joint trajectory (.ref).
+    #[arg(value_name = "TRAJECTORY.ref")]
+    pub trajectory: PathBuf,
+}
+
+fn safety(text: &str) -> Result<f64, String> {
+    let value: f64 = text.parse().map_err(|_| format!("`{text}` is not a number"))?;
+    if (0.0..=MAX_SAFETY_MM).contains(&value) {
+        Ok(value)
+    } else {
+        Err(format!("the margin is from 0 to {MAX_SAFETY_MM} mm"))
+    }
+}
+
+fn engine() -> impl TypedValueParser<Value = Engine> {
+    PossibleValuesParser::new(["thesis", "exact"]).try_map(|name| name.parse::<Engine>())
+}
+
+fn test() -> impl TypedValueParser<Value = CollisionTest> {
+    PossibleValuesParser::new(CollisionTest::EVERY.map(CollisionTest::name))
+        .try_map(|name| name.parse::<CollisionTest>())
+}
+
+/// A drawing's view: plan, face, left or iso (isometric).
+pub fn view() -> impl TypedValueParser<Value = View> {
+    PossibleValuesParser::new(["plan", "face", "left", "iso", "isometric"])
+        .try_map(|name| if name == "iso" { Ok(View::Isometric) } else { name.parse::<View>() })
+}
