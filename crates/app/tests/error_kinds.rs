@@ -11,7 +11,7 @@ use trajeto_plan::Task;
 use trajeto_plan::trajectory::{Header, RefStyle, Trajectory};
 
 fn examples() -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").canonicalize().unwrap()
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").canonicalize().expect("the examples exist")
 }
 
 /// The error's chain of causes, outermost first.

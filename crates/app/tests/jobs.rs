@@ -25,8 +25,8 @@ path = "linear"
 "#;
 
 fn runaway() -> (Project, Task) {
-    let task = Task::from_toml_str(RUNAWAY, "runaway.toml").unwrap();
-    let project = Project::for_task(Arc::new(Disk::unbounded()), &task, "runaway.toml").unwrap();
+    let task = Task::from_toml_str(RUNAWAY, "runaway.toml").expect("the runaway task is valid");
+    let project = Project::for_task(Arc::new(Disk::unbounded()), &task, "runaway.toml").expect("its robot loads");
     (project, task)
 }
 

@@ -12,7 +12,7 @@ use trajeto_plan::{CheckOptions, DEFAULT_SAFETY_MM, Job, PlanOptions, Task};
 use trajeto_scene::{CollisionTest, Engine};
 
 fn examples() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").canonicalize().unwrap()
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").canonicalize().expect("the examples exist")
 }
 
 /// The intervals of `test`, as (first, last).

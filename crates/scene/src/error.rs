@@ -85,9 +85,9 @@ pub enum SceneError {
     #[error("unknown collision engine `{name}` (valid engines: thesis, exact)")]
     UnknownEngine { name: String },
 
-    /// A safety margin that is not a non-negative number of mm.
-    #[error("the safety margin must be a non-negative number of mm, not {value}")]
-    BadSafety { value: f64 },
+    /// A drawing option outside its range.
+    #[error("{option}: {range}")]
+    BadRenderOption { option: &'static str, range: &'static str },
 
     #[error(transparent)]
     Robot(#[from] KinError),

@@ -86,6 +86,23 @@ impl Default for RenderOptions {
     }
 }
 
+impl RenderOptions {
+    /// A view from 10 to 10 000 px, a margin under half of it, a positive line width.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        let bad = |option, range| Err(SceneError::BadRenderOption { option, range });
+        if !(10.0..=10_000.0).contains(&self.view_size_px) {
+            return bad("view size", "from 10 to 10000 px");
+        }
+        if !(0.0..self.view_size_px / 2.0).contains(&self.margin_px) {
+            return bad("margin", "from 0 to under half the view size");
+        }
+        if !(self.stroke_px > 0.0 && self.stroke_px <= 100.0) {
+            return bad("line width", "above 0 and at most 100 px");
+        }
+        Ok(())
+    }
+}
+
 /// What a drawing holds: solids placed in the world and polylines.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Drawing {
@@ -160,7 +177,8 @@ impl Drawing {
     }
 
     /// The views side by side, as an SVG document.
-    pub fn to_svg(&self, views: &[View], options: &RenderOptions) -> String {
+    pub fn to_svg(&self, views: &[View], options: &RenderOptions) -> Result<String, SceneError> {
+        options.validate()?;
         let size = options.view_size_px;
         let mut svg = String::new();
         let width = size * views.len().max(1) as f64;
@@ -173,7 +191,7 @@ impl Drawing {
             self.write_view(&mut svg, *view, size * i as f64, options);
         }
         svg.push_str("</svg>\n");
-        svg
+        Ok(svg)
     }
 
     fn write_view(&self, svg: &mut String, view: View, x0: f64, options: &RenderOptions) {
@@ -324,7 +342,7 @@ mod tests {
             &Pose::IDENTITY,
             None,
         );
-        let svg = d.to_svg(&[View::Plan], &RenderOptions::default());
+        let svg = d.to_svg(&[View::Plan], &RenderOptions::default()).unwrap();
         let centres: Vec<(f64, f64)> = svg
             .lines()
             .filter(|l| l.starts_with("<circle"))
@@ -350,7 +368,8 @@ mod tests {
     fn a_robot_cell_renders_every_view() {
         let robot = Robot::builtin("manutec-r3").unwrap();
         let svg = Drawing::of_cell(&Cell::empty("manutec-r3"), Some((&robot, &[0.0; 6])))
-            .to_svg(&View::ALL, &RenderOptions::default());
+            .to_svg(&View::ALL, &RenderOptions::default())
+            .unwrap();
         assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
         assert_eq!(svg.matches("class=\"view\"").count(), 4);
         assert!(svg.contains(POINTS_COLOUR) && svg.contains(ROBOT_COLOUR));

@@ -29,7 +29,9 @@ fn every_example_cell_loads_and_is_usable() {
         assert!(json.contains("\"role\":\"panel\"") && json.contains("\"frame\":\"flange\""), "{json}");
         let show = EnvironmentData::of_cell(&cell, &robot.flange_pose(&robot.home()));
         assert_eq!(show.parts.len(), compiled.parts.len());
-        let svg = Drawing::of_cell(&cell, Some((&robot, &robot.home()))).to_svg(&View::ALL, &RenderOptions::default());
+        let svg = Drawing::of_cell(&cell, Some((&robot, &robot.home())))
+            .to_svg(&View::ALL, &RenderOptions::default())
+            .unwrap();
         assert!(svg.len() > 1000);
         // At home the arm is clear of everything in the thesis's cells.
         let checker = Checker::new(&robot, &cell);

@@ -152,7 +152,7 @@ pub fn run(command: SceneCommand, out: &mut Out) -> CliResult<Outcome> {
                 None if args.joints.is_some() => return Err(CliError::usage("--joints needs --robot")),
                 None => Drawing::of_cell(&cell, None),
             };
-            let svg = drawing.to_svg(&args.view, &RenderOptions::default());
+            let svg = drawing.to_svg(&args.view, &RenderOptions::default())?;
             let mut outputs = outputs;
             outputs.stage(&args.output, |w| w.write_all(svg.as_bytes()))?;
             outputs.commit()?;
