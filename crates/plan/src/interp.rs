@@ -23,16 +23,19 @@ pub const MAX_POINTS: usize = 50_000_000;
 pub struct InterpOptions {
     /// `V_it`, 1 … 10 for 10 % … 100 % of the joints' speed. Default 10.
     pub speed: u8,
-    /// Step of the joint that moves most, per point, at speed 10, deg. Default 10, which makes
-    /// `V_it` read as degrees, as in the worked example of Tables 5.4–5.6 ("V_it = 10.0
-    /// (graus)"). The run of Tables 5.8–5.9 steps 0.00516° per point: speed 9 with a 0.1 mrad
-    /// full-speed step reproduces it.
+    /// Step of the joint that moves most, per point, at speed 10, deg. Default 0.1 mrad
+    /// ([`THESIS_STEP_DEG`], 0.0057296°): the step of the thesis's run of Tables 5.8–5.9,
+    /// whose 0.00516° per point is speed 9 of it. The worked example of Tables 5.4–5.6 reads
+    /// `V_it` as degrees instead ("V_it = 10.0 (graus)"): a full-speed step of 10.
     pub full_speed_step_deg: f64,
 }
 
+/// The full-speed step of the thesis's interpolation runs, 0.1 mrad, in degrees.
+pub const THESIS_STEP_DEG: f64 = 1e-4 * 180.0 / std::f64::consts::PI;
+
 impl Default for InterpOptions {
     fn default() -> Self {
-        Self { speed: MAX_SPEED, full_speed_step_deg: 10.0 }
+        Self { speed: MAX_SPEED, full_speed_step_deg: THESIS_STEP_DEG }
     }
 }
 

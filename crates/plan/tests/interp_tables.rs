@@ -26,8 +26,15 @@ const TABLE_5_8: [[f64; 6]; 4] = [
 const WORKED_EXAMPLE: InterpOptions = InterpOptions { speed: 10, full_speed_step_deg: 10.0 };
 
 /// The run of Table 5.9 steps joint 1 by 0.00516° per point; 90 % of a 0.1 mrad step does.
+/// The thesis's own step at speed 9 (the default step).
 fn table_5_9_options() -> InterpOptions {
-    InterpOptions { speed: 9, full_speed_step_deg: 1e-4_f64.to_degrees() }
+    InterpOptions { speed: 9, ..InterpOptions::default() }
+}
+
+#[test]
+fn the_default_step_is_the_thesis_s() {
+    assert!((InterpOptions::default().full_speed_step_deg - 1e-4_f64.to_degrees()).abs() < 1e-15);
+    assert!((table_5_9_options().step_deg() - 0.00516).abs() < 5e-6);
 }
 
 #[test]
@@ -187,10 +194,11 @@ fn the_valve_turn_flow_of_section_8_1_5() {
 #[test]
 fn a_single_via_point_is_the_trajectory() {
     let one = [[1.0, 2.0, 3.0, 4.0, 5.0, 6.0]];
-    assert_eq!(interpolate(&one, &InterpOptions::default(), &mut Job::unattended()).unwrap(), one);
+    let coarse = InterpOptions { full_speed_step_deg: 10.0, ..InterpOptions::default() };
+    assert_eq!(interpolate(&one, &coarse, &mut Job::unattended()).unwrap(), one);
     assert_eq!(filter(&one, Filter::default()).unwrap(), vec![one[0]; 9]);
     let repeated = [one[0], one[0], [2.0; 6]];
-    assert_eq!(interpolate(&repeated, &InterpOptions::default(), &mut Job::unattended()).unwrap(), [one[0], [2.0; 6]]);
+    assert_eq!(interpolate(&repeated, &coarse, &mut Job::unattended()).unwrap(), [one[0], [2.0; 6]]);
 }
 
 /// The interpolation problem behind an error.

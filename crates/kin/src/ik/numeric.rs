@@ -37,11 +37,15 @@ pub enum LimitPolicy {
 }
 
 /// Options of the numeric inverse kinematics.
+///
+/// The defaults are for a single solve, which should land as close as the arithmetic
+/// allows; the planner uses the thesis's looser tolerances ([`IkOptions::thesis`]), since
+/// each of its iterations is a trajectory point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct IkOptions {
-    /// Position tolerance, mm. Default 0.5 (thesis §5.1.3).
+    /// Position tolerance, mm. Default 1e-6 (the thesis's planner: 0.5, §5.1.3).
     pub position_tolerance_mm: f64,
-    /// Orientation tolerance, deg. Default 0.1.
+    /// Orientation tolerance, deg. Default 1e-6 (the thesis's planner: 0.1).
     pub orientation_tolerance_deg: f64,
     /// Iteration budget. Default 100.
     pub max_iterations: usize,
@@ -89,11 +93,18 @@ impl IkOptions {
     }
 }
 
+impl IkOptions {
+    /// The thesis's tolerances (0.5 mm, 0.1°, §5.1.3), the rest default.
+    pub fn thesis() -> Self {
+        Self { position_tolerance_mm: 0.5, orientation_tolerance_deg: 0.1, ..Self::default() }
+    }
+}
+
 impl Default for IkOptions {
     fn default() -> Self {
         Self {
-            position_tolerance_mm: 0.5,
-            orientation_tolerance_deg: 0.1,
+            position_tolerance_mm: 1e-6,
+            orientation_tolerance_deg: 1e-6,
             max_iterations: 100,
             inverse: Inverse::Greville,
             limits: LimitPolicy::HoldOrTurn,
@@ -276,7 +287,7 @@ mod tests {
         let seed = goal.map(|v| v + 0.2);
         let sol = robot.ik_numeric(&target, &seed, &IkOptions::default()).unwrap();
         assert!(sol.converged, "{sol:?}");
-        assert!(sol.position_error_mm <= 0.5 && sol.orientation_error_deg <= 0.1);
+        assert!(sol.position_error_mm <= 1e-6 && sol.orientation_error_deg <= 1e-6);
     }
 
     #[test]
