@@ -18,6 +18,7 @@ pub(crate) struct MovingSolid {
     pub frame: usize,
     /// The solid's frame in the DH frame.
     pub local: Pose,
+    pub shape: Shape,
     pub solid: Solid,
     /// Points along the solid, in its own frame, taken in order as a polyline.
     pub probes_mm: Vec<Vector3<f64>>,
@@ -61,6 +62,7 @@ pub(crate) fn robot_solids(robot: &Robot) -> Vec<MovingSolid> {
                 name: part.link.clone(),
                 frame: part.frame.min(DOF),
                 local: part.pose,
+                shape,
                 solid: Solid::new(&shape),
                 probes_mm,
                 surface_mm,
@@ -80,6 +82,7 @@ pub(crate) fn tool_solids(tool: &CellObject) -> Vec<MovingSolid> {
                 name: part.path,
                 frame: DOF,
                 local: part.pose,
+                shape: part.shape,
                 solid: Solid::new(&part.shape),
                 probes_mm,
                 surface_mm,

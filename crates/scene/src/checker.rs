@@ -30,7 +30,7 @@ use crate::body::{MovingSolid, robot_solids, tool_solids};
 use crate::collide::Solid;
 use crate::collide::plane::Plate;
 use crate::envelope_tree::EnvelopeTree;
-use crate::{Cell, Engine, Envelope, Role, SceneError};
+use crate::{Cell, Engine, Envelope, Role, SceneError, Shape};
 
 /// A collision test of Annex VIII.2.4.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -168,12 +168,23 @@ impl Contact {
 #[derive(Debug, Clone)]
 struct StaticSolid {
     name: String,
+    role: Role,
     pose: Pose,
+    shape: Shape,
     solid: Solid,
     /// Set for planar boxes, which the thesis's engine tests by §6.5.
     plate: Option<Plate>,
     /// Part of the mobile base, on which the robot's base stands.
     under_robot: bool,
+}
+
+/// A solid the checker tests, as a viewer draws it: the name contacts give it, its shape, and
+/// its role (`None` for the robot's own body).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScenePart<'a> {
+    pub name: &'a str,
+    pub shape: Shape,
+    pub role: Option<Role>,
 }
 
 /// The name `ignore_pairs` use for the cell's tool.
@@ -268,7 +279,9 @@ impl Checker {
                 statics.push(StaticSolid {
                     plate: Plate::of(&part.shape, &part.pose),
                     name: part.path,
+                    role: o.role,
                     pose: part.pose,
+                    shape: part.shape,
                     solid,
                     under_robot: o.role == Role::MobileBase,
                 });
@@ -288,6 +301,28 @@ impl Checker {
     /// The robot as the checker poses it.
     pub fn robot(&self) -> &Robot {
         &self.robot
+    }
+
+    /// Every solid that moves with the arm (the robot's body parts, then the tool's), in
+    /// the order [`Checker::moving_poses`] places them. Their names are those contacts use.
+    pub fn moving_parts(&self) -> impl ExactSizeIterator<Item = ScenePart<'_>> {
+        self.moving.iter().enumerate().map(|(i, m)| ScenePart {
+            name: &m.name,
+            shape: m.shape,
+            role: (i >= self.tool_start).then_some(Role::Tool),
+        })
+    }
+
+    /// Where each of [`Checker::moving_parts`] is at `q`, in the world.
+    pub fn moving_poses(&self, q: &JointVector) -> Vec<Pose> {
+        let mut body = PosedBody::new();
+        self.pose(&mut body, q);
+        body.poses
+    }
+
+    /// Every static primitive of the cell, with its world pose.
+    pub fn static_parts(&self) -> impl ExactSizeIterator<Item = (ScenePart<'_>, &Pose)> {
+        self.statics.iter().map(|s| (ScenePart { name: &s.name, shape: s.shape, role: Some(s.role) }, &s.pose))
     }
 
     /// Every contact the tests find at `q`, each pair of names once.
