@@ -7,7 +7,9 @@ use serde::Serialize;
 use trajeto_io::Outputs;
 use trajeto_plan::timing::JointLimits;
 use trajeto_plan::trajectory::{Header, RefStyle, SpatialTrace, Trajectory};
-use trajeto_plan::{CheckOptions, Job, Plan, PlanOptions, PlanReport, Task, TrajectoryCheck, check_trajectory, plan};
+use trajeto_plan::{
+    CheckOptions, DEFAULT_SAFETY_MM, Job, Plan, PlanOptions, PlanReport, Task, TrajectoryCheck, check_trajectory, plan,
+};
 use trajeto_scene::Engine;
 
 use crate::{AppError, Project};
@@ -24,22 +26,37 @@ pub struct Planned {
     pub trajectory: Trajectory,
 }
 
+/// How a task is planned and checked.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanSettings {
+    pub plan: PlanOptions,
+    /// The automatic collision tests' margin, mm. Default [`DEFAULT_SAFETY_MM`].
+    pub safety_mm: f64,
+    /// Default the thesis's.
+    pub engine: Engine,
+}
+
+impl Default for PlanSettings {
+    fn default() -> Self {
+        Self { plan: PlanOptions::default(), safety_mm: DEFAULT_SAFETY_MM, engine: Engine::Thesis }
+    }
+}
+
 /// Plans `task` for `project`'s robot, then checks every point with the project's automatic
-/// tests (see [`Project::automatic_tests`]) at `safety_mm` with `engine`. The job's progress
-/// and limits cover the planning; a stopped plan is returned as far as it went (see
+/// tests (see [`Project::automatic_tests`]); the trajectory is named `name`. The job's
+/// progress and limits cover the planning; a stopped plan is returned as far as it went (see
 /// [`Plan::stopped`]), checked as far as it went.
 pub fn plan_task(
     project: &Project,
     task: &Task,
-    options: &PlanOptions,
-    safety_mm: f64,
-    engine: Engine,
+    settings: &PlanSettings,
     name: &str,
     job: &mut Job,
 ) -> Result<Planned, AppError> {
-    let check_options = CheckOptions { tests: project.automatic_tests(), safety_mm, engine };
+    let check_options =
+        CheckOptions { tests: project.automatic_tests(), safety_mm: settings.safety_mm, engine: settings.engine };
     check_options.validate()?;
-    let planned = plan(project.robot(), task, options, job)?;
+    let planned = plan(project.robot(), task, &settings.plan, job)?;
     let check = check_trajectory(project.checker(), &planned.points, &check_options, &mut Job::unattended())?;
     let mut report = PlanReport::new(&planned);
     report.add_collisions(&check.intervals);

@@ -5,10 +5,9 @@ use std::ops::ControlFlow;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use trajeto_app::{Project, plan_task};
+use trajeto_app::{PlanSettings, Project, plan_task};
 use trajeto_io::Disk;
-use trajeto_plan::{CancelToken, DEFAULT_SAFETY_MM, Job, Limits, PlanOptions, Progress, Stop, Task};
-use trajeto_scene::Engine;
+use trajeto_plan::{CancelToken, Job, Limits, Progress, Stop, Task};
 
 /// The issue's runaway: a million divisions, a hundred thousand iterations each, passing
 /// unreachable poses, towards a target 1.7 m out of the Manutec's reach.
@@ -36,8 +35,7 @@ fn a_runaway_task_stops_at_the_point_limit() {
     let limits = Limits { max_points: 300_000, ..Limits::default() };
     let mut job = Job::new(limits, CancelToken::new(), |_| ControlFlow::Continue(()));
     let started = Instant::now();
-    let planned =
-        plan_task(&project, &task, &PlanOptions::default(), DEFAULT_SAFETY_MM, Engine::Thesis, "r", &mut job).unwrap();
+    let planned = plan_task(&project, &task, &PlanSettings::default(), "r", &mut job).unwrap();
     assert_eq!(planned.plan.stopped, Some(Stop::PointLimit { limit: 300_000 }));
     assert!(!planned.report.complete);
     // It stops within one pose's iterations of the limit.
@@ -57,7 +55,7 @@ fn a_cancelled_plan_returns_promptly_with_what_it_has() {
             recorder.lock().map(|mut v| v.push(p)).ok();
             ControlFlow::Continue(())
         });
-        plan_task(&project, &task, &PlanOptions::default(), DEFAULT_SAFETY_MM, Engine::Thesis, "r", &mut job)
+        plan_task(&project, &task, &PlanSettings::default(), "r", &mut job)
     });
     std::thread::sleep(Duration::from_millis(300));
     let cancelled_at = Instant::now();
@@ -85,8 +83,7 @@ fn the_callback_can_stop_a_plan_and_segments_are_reported() {
         }
         Progress::Step { .. } => ControlFlow::Continue(()),
     });
-    let planned =
-        plan_task(&project, &task, &PlanOptions::default(), DEFAULT_SAFETY_MM, Engine::Thesis, "p", &mut job).unwrap();
+    let planned = plan_task(&project, &task, &PlanSettings::default(), "p", &mut job).unwrap();
     assert_eq!(planned.plan.stopped, Some(Stop::Interrupted));
     assert_eq!(planned.plan.segments.len(), 3);
     assert_eq!(*segments.lock().unwrap(), 3);

@@ -5,10 +5,10 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use trajeto_app::{Given, Project, check, plan_task, save_trajectory};
+use trajeto_app::{Given, PlanSettings, Project, check, plan_task, save_trajectory};
 use trajeto_io::{Disk, Memory, Source};
 use trajeto_plan::trajectory::{RefStyle, Trajectory, insert_after};
-use trajeto_plan::{CheckOptions, DEFAULT_SAFETY_MM, Job, PlanOptions, Task};
+use trajeto_plan::{CheckOptions, DEFAULT_SAFETY_MM, Job, Task};
 use trajeto_scene::{CollisionTest, Engine};
 
 fn examples() -> PathBuf {
@@ -37,16 +37,7 @@ fn plan_check_mark_insert_save_reopen_check() {
 
     let task = Task::load_from(source.as_ref(), &task_path).unwrap();
     let project = Project::for_task(source.clone(), &task, "pin_insertion.toml").unwrap();
-    let planned = plan_task(
-        &project,
-        &task,
-        &PlanOptions::default(),
-        DEFAULT_SAFETY_MM,
-        Engine::Thesis,
-        "pin",
-        &mut Job::unattended(),
-    )
-    .unwrap();
+    let planned = plan_task(&project, &task, &PlanSettings::default(), "pin", &mut Job::unattended()).unwrap();
     assert!(planned.report.complete);
     assert_eq!(planned.trajectory.len(), planned.plan.points.len());
     // The robot still meets itself between segments 7 and 10, as Table 8.5.

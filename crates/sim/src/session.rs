@@ -6,11 +6,11 @@ use std::hash::{Hash, Hasher};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use trajeto_app::{Given, Project, plan_task};
+use trajeto_app::{Given, PlanSettings, Project, plan_task};
 use trajeto_io::{Source, TRAJECTORY_FILE_LIMIT, write_atomically};
 use trajeto_kin::{DOF, IkOptions, JointVector, LimitPolicy, Pose};
 use trajeto_plan::trajectory::{Header, RefStyle, SpatialTrace, Trajectory};
-use trajeto_plan::{CheckOptions, DEFAULT_SAFETY_MM, Job, PlanOptions, Task, TrajectoryCheck};
+use trajeto_plan::{CheckOptions, DEFAULT_SAFETY_MM, Job, Task, TrajectoryCheck};
 use trajeto_scene::{Contact, Engine};
 
 use crate::SimError;
@@ -86,15 +86,7 @@ impl Session {
         let task_path = demo_task(root);
         let task = Task::load_from(source.as_ref(), &task_path)?;
         let project = Project::for_task(source, &task, &task_path.display().to_string())?;
-        let planned = plan_task(
-            &project,
-            &task,
-            &PlanOptions::default(),
-            DEFAULT_SAFETY_MM,
-            Engine::Thesis,
-            "pin",
-            &mut Job::unattended(),
-        )?;
+        let planned = plan_task(&project, &task, &PlanSettings::default(), "pin", &mut Job::unattended())?;
         let mut session = Self::new(project, planned.trajectory, None);
         session.last_check = Some(planned.check);
         Ok(session)

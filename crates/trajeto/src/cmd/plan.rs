@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use trajeto_app::{PlanOutputs, Project, plan_task};
+use trajeto_app::{PlanOutputs, PlanSettings, Project, plan_task};
 use trajeto_io::Disk;
 use trajeto_plan::trajectory::RefStyle;
 use trajeto_plan::{CancelToken, Job, Limits, PlanOptions, Progress, Task};
@@ -80,7 +80,8 @@ pub fn run(args: PlanArgs, out: &mut Out) -> CliResult<Outcome> {
         ControlFlow::Continue(())
     });
     let name = trajectory_name(&args.output);
-    let planned = plan_task(&project, &task, &options, args.margin.safety, args.margin.engine, &name, &mut job)?;
+    let settings = PlanSettings { plan: options, safety_mm: args.margin.safety, engine: args.margin.engine };
+    let planned = plan_task(&project, &task, &settings, &name, &mut job)?;
     bar.finish_and_clear();
     if let Some(stop) = planned.plan.stopped {
         return Err(CliError::message(format!(
