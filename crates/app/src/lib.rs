@@ -8,16 +8,20 @@
 //!   as jobs ([`trajeto_plan::Job`]: progress, cancel, limits).
 //! - [`PlanOutputs`]: a plan's files, checked before the work and written together.
 //! - [`solve_ik`]: inverse kinematics by method.
+//! - [`interpolate_via`] and [`save_derived`]: trajectories made from others, written beside
+//!   them.
 //! - [`AppError`]: every error below, with a [`kind`](AppError::kind) for a status code.
 //!
 //! Nothing here prints, exits or holds global state; every type is `Send + Sync`.
 
+mod derive;
 mod error;
 mod ik;
 mod links;
 mod planning;
 mod project;
 
+pub use derive::{interpolate_via, save_derived};
 pub use error::AppError;
 pub use ik::{IkAnswer, IkMethod, closed_form_refusal, solve_ik};
 pub use links::{Given, rebase_links, relative_path};

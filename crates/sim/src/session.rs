@@ -427,12 +427,14 @@ impl Session {
             let j = &robot.joints()[i];
             (self.q[i] - j.min_rad).abs() < 1e-9 || (self.q[i] - j.max_rad).abs() < 1e-9
         });
+        let tcp = self.tcp();
         Snapshot {
             point_index: self.point_number(),
             point_count: self.trajectory.len(),
             on_point,
             joints_deg: self.q.map(f64::to_degrees),
-            tcp: self.tcp().to_array(),
+            tcp: tcp.to_array(),
+            tcp_pose: column_major(&tcp),
             at_limit,
             collision: !contacts.is_empty(),
             contacts,

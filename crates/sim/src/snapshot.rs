@@ -83,6 +83,8 @@ pub struct Snapshot {
     pub joints_deg: [f64; DOF],
     /// `[x, y, z, ψ, θ, φ]`, mm and deg.
     pub tcp: [f64; 6],
+    /// The tool centre point's frame in the world, column-major (the viewer draws it as is).
+    pub tcp_pose: [f64; 16],
     /// Joints sitting at a limit.
     pub at_limit: [bool; DOF],
     /// True when the selected tests find a contact where the arm is.

@@ -56,6 +56,8 @@ enum Command {
     Scene(cmd::scene::SceneCommand),
     /// Check every point of a trajectory for collisions (exit code 4 when any).
     Check(cmd::check::CheckArgs),
+    /// The console in the browser (Sistema, Simula, Trajeto, Obstáculo) on this machine.
+    Serve(cmd::serve::ServeArgs),
 }
 
 /// What a command asks the process to exit with, beyond success.
@@ -83,6 +85,7 @@ fn main() -> ExitCode {
         Command::Plot(a) => cmd::plot::run(a, &mut out),
         Command::Scene(c) => cmd::scene::run(c, &mut out),
         Command::Check(a) => cmd::check::run(a, &mut out),
+        Command::Serve(a) => cmd::serve::run(a, &mut out),
     };
     drop(out);
     match result {

@@ -7,4 +7,5 @@ pub mod plan;
 pub mod plot;
 pub mod robot;
 pub mod scene;
+pub mod serve;
 pub mod trajectory;

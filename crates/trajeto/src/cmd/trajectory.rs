@@ -10,7 +10,7 @@ use clap::{Args, ValueEnum};
 use trajeto_app::{Given, Project, rebase_links};
 use trajeto_io::{Disk, Outputs};
 use trajeto_plan::Job;
-use trajeto_plan::interp::{Filter, InterpOptions, filter, interpolate};
+use trajeto_plan::interp::{Filter, InterpOptions};
 use trajeto_plan::timing::JointLimits;
 use trajeto_plan::trajectory::{self, Reduction, RefStyle, SpatialTrace, Trajectory, TrajectoryInfo};
 
@@ -20,22 +20,9 @@ use crate::error::{CliError, CliResult};
 use crate::format::{self, count};
 use crate::output::Out;
 
-/// Writes `t` at `output` under the output's name, its links moved from `source`'s
-/// directory, refusing an output that is one of `inputs`.
-fn write(mut t: Trajectory, output: &Path, source: &Path, inputs: &[&Path]) -> CliResult<()> {
-    let mut outputs = Outputs::new();
-    for input in inputs {
-        outputs.input("input", input);
-    }
-    outputs.claim("output", output)?;
-    if let Some(stem) = output.file_stem() {
-        t.header.name = Some(stem.to_string_lossy().into_owned());
-    }
-    rebase_links(&mut t.header, source, output);
-    let file = t.ref_file(output, RefStyle::Legacy)?;
-    outputs.stage(output, |w| file.write(w))?;
-    outputs.commit()?;
-    Ok(())
+/// Writes `t` at `output` (see [`trajeto_app::save_derived`]).
+fn write(t: Trajectory, output: &Path, source: &Path, inputs: &[&Path]) -> CliResult<()> {
+    Ok(trajeto_app::save_derived(t, output, source, inputs)?)
 }
 
 /// A trajectory and the project its header names, with `robot` where it names none; the
@@ -91,11 +78,9 @@ pub fn interp(args: InterpArgs, out: &mut Out) -> CliResult<Outcome> {
         FilterKind::Triangular => Filter::Triangular { a: args.window },
         FilterKind::Rectangular => Filter::Rectangular { a: args.window },
     };
-    let points = filter(&interpolate(via.points_deg(), &options, &mut Job::unattended())?, window)?;
-    let count_out = points.len();
-    let mut header = via.header.clone();
-    header.previous = via.header.name.clone();
-    write(Trajectory::new(header, points), &args.output, &args.via, &[&args.via])?;
+    let interpolated = trajeto_app::interpolate_via(&via, &options, window, &mut Job::unattended())?;
+    let count_out = interpolated.len();
+    write(interpolated, &args.output, &args.via, &[&args.via])?;
     writeln!(out, "{} -> {}: {}", count(via.len(), "via point"), count(count_out, "point"), args.output.display())?;
     Ok(Outcome::Success)
 }

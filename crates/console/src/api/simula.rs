@@ -1,0 +1,334 @@
+//! Simula: a tab's session and the operator's commands (§7.2.3, Annex VIII.2), and the
+//! WebSocket that pushes what the page draws.
+
+use std::sync::Arc;
+
+use axum::Json;
+use axum::extract::ws::{Message as WsMessage, Utf8Bytes, WebSocket, WebSocketUpgrade};
+use axum::extract::{Path, Query, State};
+use axum::http::{HeaderMap, HeaderValue, header};
+use axum::response::{IntoResponse, Response};
+use serde::{Deserialize, Serialize};
+use serde_json::value::RawValue;
+use trajeto_kin::Pose;
+use trajeto_plan::{CheckOptions, Job, Limits, Progress};
+use trajeto_sim::{JogState, Session};
+
+use crate::api::{Body, blocking};
+use crate::error::{ApiError, ConsoleError};
+use crate::state::App;
+use crate::tabs::{Changes, Tab};
+
+/// What a new tab opens.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NewSession {
+    /// A trajectory (relative to the root); none: the console's starting session.
+    #[serde(default)]
+    pub open: Option<String>,
+}
+
+#[derive(Debug, Serialize)]
+pub struct Created {
+    pub id: String,
+}
+
+/// `POST /api/sessions`: a session for a new tab.
+pub async fn create(State(app): State<App>, Body(request): Body<NewSession>) -> Result<Json<Created>, ApiError> {
+    let shared = app.clone();
+    let id = blocking(&app, move || {
+        let session = match request.open {
+            Some(path) => shared.open_ref(&shared.resolve(&path)?)?,
+            None => shared.fresh_session(),
+        };
+        Ok(shared.new_tab(session)?.id().to_string())
+    })
+    .await?;
+    Ok(Json(Created { id }))
+}
+
+/// One operator action (Simula's keys and menus).
+#[derive(Debug, Deserialize)]
+#[serde(tag = "op", rename_all = "snake_case")]
+pub enum Command {
+    /// Go to point `number` (1-based).
+    Goto {
+        number: usize,
+    },
+    /// X.
+    Next,
+    /// Z.
+    Previous,
+    SetJog {
+        jog: JogState,
+    },
+    /// One step of the selected axis, `direction` +1 or −1.
+    Jog {
+        direction: f64,
+    },
+    /// The selected axis to `value` (deg or mm).
+    SetValue {
+        value: f64,
+    },
+    SetJoints {
+        joints_deg: [f64; 6],
+    },
+    /// 0: every joint to zero.
+    Zero,
+    Insert,
+    Delete,
+    Store,
+    Undo,
+    Redo,
+    /// The tool model: flange to tool centre point, `[x, y, z, ψ, θ, φ]`.
+    SetTool {
+        flange_to_tcp: [f64; 6],
+    },
+    SetChecks {
+        check: CheckOptions,
+    },
+    /// Check every point (a job: progress on the WebSocket, cancellable).
+    CheckAll,
+    Cancel,
+    Play {
+        speed_pps: f64,
+    },
+    /// Esc.
+    Stop,
+    /// Save as a `.ref` in the root (`path` relative to it; none: where it came from).
+    Save {
+        #[serde(default)]
+        path: Option<String>,
+        #[serde(default)]
+        overwrite: bool,
+    },
+    /// Open another trajectory in this tab.
+    Open {
+        path: String,
+    },
+    /// An empty trajectory in the same cell.
+    Clear,
+}
+
+/// The answer to a command: the state it left, and what it produced.
+#[derive(Debug, Serialize)]
+pub struct Answer {
+    state: Box<RawValue>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    saved: Option<String>,
+}
+
+fn raw(text: &str) -> Result<Box<RawValue>, ConsoleError> {
+    RawValue::from_string(text.to_string()).map_err(|_| ConsoleError::Internal { what: "a state message" })
+}
+
+/// `POST /api/s/{id}/command`.
+pub async fn command(
+    State(app): State<App>,
+    Path(id): Path<String>,
+    Body(command): Body<Command>,
+) -> Result<Json<Answer>, ApiError> {
+    let tab = app.tabs().get(&id).map_err(|e| app.fail(e))?;
+    match command {
+        Command::Play { speed_pps } => {
+            tab.play(&app, speed_pps).map_err(|e| app.fail(e))?;
+            return answer(&app, &tab, None);
+        }
+        Command::Stop => {
+            tab.stop_playback();
+            return answer(&app, &tab, None);
+        }
+        Command::Cancel => {
+            tab.cancel_job();
+            return answer(&app, &tab, None);
+        }
+        _ => {}
+    }
+    let shared = app.clone();
+    let job = matches!(command, Command::CheckAll).then(|| tab.start_job()).transpose().map_err(|e| app.fail(e))?;
+    let answer = blocking(&app, move || {
+        let mut session = tab.session();
+        let (changes, saved) = apply(&shared, &tab, &mut session, command, job)?;
+        let state = tab.publish(&shared, &session, changes);
+        Ok(Answer { state: raw(&state)?, saved })
+    })
+    .await?;
+    Ok(Json(answer))
+}
+
+fn answer(app: &App, tab: &Arc<Tab>, saved: Option<String>) -> Result<Json<Answer>, ApiError> {
+    let session = tab.session();
+    let state = tab.publish(app, &session, Changes::STATE);
+    Ok(Json(Answer { state: raw(&state).map_err(|e| app.fail(e))?, saved }))
+}
+
+/// Carries out `command` on `session`: what it changed, and where it saved.
+fn apply(
+    app: &App,
+    tab: &Tab,
+    session: &mut Session,
+    command: Command,
+    job: Option<crate::tabs::JobGuard>,
+) -> Result<(Changes, Option<String>), ConsoleError> {
+    let changes = match command {
+        Command::Goto { number } => session.goto(number).map(|()| Changes::STATE)?,
+        Command::Next => {
+            session.next_point();
+            Changes::STATE
+        }
+        Command::Previous => {
+            session.previous_point();
+            Changes::STATE
+        }
+        Command::SetJog { jog } => session.set_jog(jog).map(|()| Changes::STATE)?,
+        Command::Jog { direction } => session.jog(direction).map(|()| Changes::STATE)?,
+        Command::SetValue { value } => session.set_value(value).map(|()| Changes::STATE)?,
+        Command::SetJoints { joints_deg } => session.set_joints_deg(joints_deg).map(|()| Changes::STATE)?,
+        Command::Zero => {
+            session.zero();
+            Changes::STATE
+        }
+        Command::Insert => {
+            session.insert_here();
+            Changes::TRAJECTORY
+        }
+        Command::Delete => session.delete_here().map(|()| Changes::TRAJECTORY)?,
+        Command::Store => session.store_here().map(|()| Changes::TRAJECTORY)?,
+        Command::Undo => session.undo().map(|()| Changes::TRAJECTORY)?,
+        Command::Redo => session.redo().map(|()| Changes::TRAJECTORY)?,
+        Command::SetTool { flange_to_tcp } => {
+            if flange_to_tcp.iter().any(|v| !v.is_finite() || v.abs() > trajeto_kin::MAX_COORDINATE_MM) {
+                return Err(ConsoleError::bad_request("the tool offset needs six finite numbers within ±1e6"));
+            }
+            session.set_tool_offset(Pose::from_array(flange_to_tcp));
+            Changes::ALL
+        }
+        Command::SetChecks { check } => session.set_checks(check).map(|()| Changes::ALL)?,
+        Command::CheckAll => {
+            let guard = job.ok_or(ConsoleError::Internal { what: "a check without its job" })?;
+            let limits = Limits { max_duration: Some(app.config().limits.job_time), ..Limits::default() };
+            let mut job = Job::new(limits, guard.token.clone(), |p| {
+                if let Progress::Step { done, total } = p {
+                    tab.progress("check", done, total);
+                }
+                std::ops::ControlFlow::Continue(())
+            });
+            let check = session.check_all(&mut job)?;
+            if let Some(stop) = check.stopped {
+                return Err(ConsoleError::bad_request(format!("the check stopped: {stop}")));
+            }
+            Changes::TRAJECTORY
+        }
+        Command::Save { path, overwrite } => {
+            let target = path.map(|p| app.resolve(&p)).transpose()?;
+            if let Some(t) = &target
+                && !t.extension().is_some_and(|e| e.eq_ignore_ascii_case("ref"))
+            {
+                return Err(ConsoleError::bad_request("a trajectory is saved as a .ref file"));
+            }
+            let saved = session.save(target.as_deref(), overwrite)?;
+            return Ok((Changes::STATE, Some(app.shown(&saved))));
+        }
+        Command::Open { path } => {
+            *session = app.open_ref(&app.resolve(&path)?)?;
+            Changes::ALL
+        }
+        Command::Clear => {
+            session.clear();
+            Changes::TRAJECTORY
+        }
+        Command::Play { .. } | Command::Stop | Command::Cancel => Changes::STATE,
+    };
+    Ok((changes, None))
+}
+
+/// `GET /api/s/{id}/download?name=N.ref`: the trajectory as it would be saved, as a file to
+/// keep.
+pub async fn download(
+    State(app): State<App>,
+    Path(id): Path<String>,
+    Query(query): Query<std::collections::HashMap<String, String>>,
+) -> Result<Response, ApiError> {
+    let tab = app.tabs().get(&id).map_err(|e| app.fail(e))?;
+    let shared = app.clone();
+    let (name, bytes) = blocking(&app, move || {
+        let session = tab.session();
+        let stem = session.trajectory().header.name.clone().unwrap_or_else(|| "trajeto".into());
+        let name = query.get("name").cloned().unwrap_or(format!("{stem}.ref"));
+        let name: String =
+            name.chars().filter(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-')).take(64).collect();
+        let at = session.path().map(|p| p.with_file_name(&name)).unwrap_or_else(|| shared.root().join(&name));
+        Ok((name, session.ref_bytes(&at)?))
+    })
+    .await?;
+    let mut headers = HeaderMap::new();
+    headers.insert(header::CONTENT_TYPE, HeaderValue::from_static("text/plain; charset=utf-8"));
+    if let Ok(v) = HeaderValue::from_str(&format!("attachment; filename=\"{name}\"")) {
+        headers.insert(header::CONTENT_DISPOSITION, v);
+    }
+    Ok((headers, bytes).into_response())
+}
+
+/// `GET /api/s/{id}/ws`: the tab's live state. The page's own origin only.
+pub async fn socket(
+    State(app): State<App>,
+    Path(id): Path<String>,
+    headers: HeaderMap,
+    upgrade: WebSocketUpgrade,
+) -> Result<Response, ApiError> {
+    let same_origin = match (headers.get(header::ORIGIN), headers.get(header::HOST)) {
+        (Some(origin), Some(host)) => {
+            origin.to_str().ok().and_then(|o| o.split_once("://")).is_some_and(|(_, o)| host.to_str().ok() == Some(o))
+        }
+        (None, _) => true,
+        (Some(_), None) => false,
+    };
+    if !same_origin {
+        return Err(app.fail(ConsoleError::CrossOrigin));
+    }
+    let tab = app.tabs().get(&id).map_err(|e| app.fail(e))?;
+    Ok(upgrade.on_upgrade(move |socket| serve_socket(tab, socket)))
+}
+
+async fn send(socket: &mut WebSocket, text: &Arc<str>) -> bool {
+    text.is_empty() || socket.send(WsMessage::Text(Utf8Bytes::from(text.as_ref()))).await.is_ok()
+}
+
+/// Sends the scene, the trajectory and the state, then each as it changes, and the events.
+async fn serve_socket(tab: Arc<Tab>, mut socket: WebSocket) {
+    tab.connected(true);
+    let mut listener = tab.listen();
+    let first = [
+        listener.scene.borrow_and_update().clone(),
+        listener.trajectory.borrow_and_update().clone(),
+        listener.state.borrow_and_update().clone(),
+    ];
+    let mut open = true;
+    for message in &first {
+        open = open && send(&mut socket, message).await;
+    }
+    while open {
+        let message = tokio::select! {
+            biased;
+            changed = listener.scene.changed() => changed.ok().map(|()| listener.scene.borrow_and_update().clone()),
+            changed = listener.trajectory.changed() => {
+                changed.ok().map(|()| listener.trajectory.borrow_and_update().clone())
+            }
+            changed = listener.state.changed() => changed.ok().map(|()| listener.state.borrow_and_update().clone()),
+            event = listener.events.recv() => match event {
+                Ok(text) => Some(text),
+                Err(tokio::sync::broadcast::error::RecvError::Lagged(_)) => Some(Arc::from("")),
+                Err(_) => None,
+            },
+            incoming = socket.recv() => match incoming {
+                Some(Ok(WsMessage::Close(_))) | Some(Err(_)) | None => None,
+                Some(Ok(_)) => Some(Arc::from("")),
+            },
+        };
+        open = match message {
+            Some(text) => send(&mut socket, &text).await,
+            None => false,
+        };
+    }
+    tab.connected(false);
+}

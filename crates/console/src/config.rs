@@ -1,0 +1,72 @@
+//! What the console is started with.
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::time::Duration;
+
+use crate::auth::Token;
+
+/// The server's settings; the command line fills them from its flags.
+#[derive(Debug, Clone)]
+pub struct Config {
+    /// Where to listen. Default 127.0.0.1:8080; port 0 takes any free port.
+    pub bind: SocketAddr,
+    /// Every file the console reads or writes is inside it (default the current directory).
+    pub root: PathBuf,
+    /// Files to open at start, relative to the root or absolute inside it. The first
+    /// trajectory among them is what a new Simula tab shows; without one, the built-in demo.
+    pub open: Vec<PathBuf>,
+    /// The robot, for trajectories whose header names none.
+    pub robot: Option<String>,
+    /// A cell to use instead of the one a trajectory's header names.
+    pub cell: Option<PathBuf>,
+    pub token: Token,
+    pub limits: ServerLimits,
+}
+
+/// Bounds at the edge of the server.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ServerLimits {
+    /// Largest request body, bytes. Default 8 MiB (a cell or task edited in the page).
+    pub max_body_bytes: usize,
+    /// Longest a request may take. Default 120 s (a plan answers when it is done).
+    pub request_time: Duration,
+    /// Longest a plan or a check may run. Default 100 s, inside the request's time.
+    pub job_time: Duration,
+    /// Most tabs with a session at once. Default 64.
+    pub max_sessions: usize,
+    /// A session with no page connected is dropped after this long. Default 30 min.
+    pub session_idle: Duration,
+}
+
+impl Default for ServerLimits {
+    fn default() -> Self {
+        Self {
+            max_body_bytes: 8 << 20,
+            request_time: Duration::from_secs(120),
+            job_time: Duration::from_secs(100),
+            max_sessions: 64,
+            session_idle: Duration::from_secs(30 * 60),
+        }
+    }
+}
+
+impl Config {
+    /// The defaults of `trajeto serve`, with `token`.
+    pub fn new(token: Token) -> Self {
+        Self {
+            bind: SocketAddr::from(([127, 0, 0, 1], 8080)),
+            root: PathBuf::from("."),
+            open: Vec::new(),
+            robot: None,
+            cell: None,
+            token,
+            limits: ServerLimits::default(),
+        }
+    }
+
+    /// True when the address listens beyond this machine (0.0.0.0, ::, or a public address).
+    pub fn reachable_from_network(&self) -> bool {
+        !self.bind.ip().is_loopback()
+    }
+}

@@ -1,0 +1,139 @@
+//! The console of trajeto in the browser: Sistema (home), Simula, Trajeto and Obstáculo,
+//! served by axum. The page draws what this server sends (the scene once, then a state after
+//! every change) and sends back what the operator does; every computation runs here, through
+//! [`trajeto_sim::Session`] and [`trajeto_app`].
+//!
+//! - Every request (page, module, API, WebSocket) carries the run's token, or gets 401.
+//! - Every file read or written is inside the root ([`trajeto_io::Disk::within`]), those a
+//!   trajectory's header, a cell or a `.def` names included.
+//! - Requests are bounded in size and time before any handler runs; every error answers with
+//!   the status of its kind and a JSON message, never with a file's contents.
+//! - Each tab has its own session, in a bounded set that drops idle ones.
+//!
+//! Nothing here prints or exits: the binary's `serve` command does.
+
+mod api;
+mod auth;
+mod config;
+mod error;
+mod files;
+mod state;
+mod tabs;
+mod web;
+
+use std::net::SocketAddr;
+use std::sync::Arc;
+
+use axum::Router;
+use axum::extract::{DefaultBodyLimit, Request, State};
+use axum::middleware::{self, Next};
+use axum::response::{IntoResponse, Response};
+use axum::routing::{get, post};
+
+pub use auth::Token;
+pub use config::{Config, ServerLimits};
+pub use error::{ApiError, ConsoleError};
+pub use files::FileKind;
+pub use tabs::MAX_SPEED_PPS;
+
+use crate::state::{App, Shared};
+
+/// A console ready to serve: its files checked, its starting session made, its address
+/// bound.
+#[derive(Debug)]
+pub struct Console {
+    app: App,
+    listener: std::net::TcpListener,
+    address: SocketAddr,
+}
+
+impl Console {
+    /// Binds `config.bind`, checks the root and the files to open, and prepares the starting
+    /// session (the demo plans here). Blocking.
+    pub fn new(config: Config) -> Result<Self, ConsoleError> {
+        let bind = config.bind;
+        let io = |what: String| move |source| ConsoleError::Io { what, source };
+        let listener = std::net::TcpListener::bind(bind).map_err(io(format!("cannot listen on {bind}")))?;
+        let address = listener.local_addr().map_err(io("cannot read the bound address".into()))?;
+        listener.set_nonblocking(true).map_err(io("cannot set up the listener".into()))?;
+        let app = Arc::new(Shared::new(config, address.port())?);
+        Ok(Self { app, listener, address })
+    }
+
+    /// The address listened on (the real port when the configuration asked for port 0).
+    pub fn address(&self) -> SocketAddr {
+        self.address
+    }
+
+    /// The address to open, with the token: `http://HOST:PORT/?token=TOKEN`.
+    pub fn url(&self) -> String {
+        format!("http://{}/?token={}", self.address, self.app.config().token.as_str())
+    }
+
+    /// Serves until the process ends. Needs a Tokio runtime.
+    pub async fn run(self) -> Result<(), ConsoleError> {
+        let io = |what: &str| {
+            let what = what.to_string();
+            move |source| ConsoleError::Io { what, source }
+        };
+        let listener = tokio::net::TcpListener::from_std(self.listener).map_err(io("cannot listen"))?;
+        axum::serve(listener, router(self.app)).await.map_err(io("the server stopped"))
+    }
+}
+
+/// Every route, behind the token, the size limit and the time limit.
+fn router(app: App) -> Router {
+    let limits = app.config().limits;
+    Router::new()
+        .route("/api/info", get(api::sistema::info))
+        .route("/api/files", get(api::sistema::files))
+        .route("/api/sessions", post(api::simula::create))
+        .route("/api/s/{id}/command", post(api::simula::command))
+        .route("/api/s/{id}/download", get(api::simula::download))
+        .route("/api/s/{id}/ws", get(api::simula::socket))
+        .route("/api/s/{id}/plan", post(api::trajeto::plan))
+        .route("/api/task/load", post(api::trajeto::load))
+        .route("/api/task/save", post(api::trajeto::save))
+        .route("/api/interp", post(api::trajeto::interp))
+        .route("/api/join", post(api::trajeto::join_files))
+        .route("/api/scene/open", post(api::obstaculo::open))
+        .route("/api/scene/view", post(api::obstaculo::edit))
+        .route("/api/scene/save", post(api::obstaculo::save))
+        .fallback(web::serve)
+        .layer(middleware::from_fn_with_state(app.clone(), auth::require_token))
+        .layer(middleware::from_fn_with_state(app.clone(), time_limit))
+        .layer(DefaultBodyLimit::max(limits.max_body_bytes))
+        .layer(middleware::from_fn(headers))
+        .with_state(app)
+}
+
+/// Drops a request that runs past the time limit.
+async fn time_limit(State(app): State<App>, request: Request, next: Next) -> Response {
+    let limit = app.config().limits.request_time;
+    match tokio::time::timeout(limit, next.run(request)).await {
+        Ok(response) => response,
+        Err(_) => app.fail(ConsoleError::TimedOut { limit_s: limit.as_secs() }).into_response(),
+    }
+}
+
+/// Keeps the token out of referrers and stops browsers guessing content types.
+async fn headers(request: Request, next: Next) -> Response {
+    use axum::http::{HeaderValue, header};
+    let mut response = next.run(request).await;
+    let headers = response.headers_mut();
+    headers.insert(header::REFERRER_POLICY, HeaderValue::from_static("no-referrer"));
+    headers.insert(header::X_CONTENT_TYPE_OPTIONS, HeaderValue::from_static("nosniff"));
+    response
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn types_are_send_and_sync() {
+        fn shareable<T: Send + Sync>() {}
+        shareable::<crate::Console>();
+        shareable::<crate::Config>();
+        shareable::<crate::ConsoleError>();
+        shareable::<crate::state::Shared>();
+    }
+}

@@ -1,0 +1,336 @@
+//! One session per browser tab, and the bounded set of them.
+//!
+//! A tab's session sits behind a mutex; what the page draws leaves it as three messages, each
+//! kept in a `watch` channel so that a page that falls behind skips to the latest: the scene
+//! (when the cell or the tests change), the trajectory (when its points or checks change) and
+//! the state (after every command and every playback tick). Job progress goes out as events.
+
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard, Weak};
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+use tokio::sync::{broadcast, watch};
+use tokio::task::AbortHandle;
+use trajeto_plan::{CancelToken, TrajectoryCheck};
+use trajeto_sim::{SceneModel, Session, Snapshot};
+
+use crate::error::ConsoleError;
+use crate::state::Shared;
+
+/// Fastest playback tick: the page draws at most this many states a second.
+const MAX_TICKS_PER_S: f64 = 60.0;
+
+/// Fastest playback, points per second.
+pub const MAX_SPEED_PPS: f64 = 100_000.0;
+
+/// Events a slow page may fall behind by before it misses some.
+const EVENT_BACKLOG: usize = 64;
+
+/// What a change touched, beyond the state (which every change touches).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Changes {
+    pub scene: bool,
+    pub trajectory: bool,
+}
+
+impl Changes {
+    pub const STATE: Changes = Changes { scene: false, trajectory: false };
+    pub const TRAJECTORY: Changes = Changes { scene: false, trajectory: true };
+    pub const ALL: Changes = Changes { scene: true, trajectory: true };
+}
+
+/// Automatic playback (Simula's automatic simulation; Esc stops it).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PlaybackView {
+    pub playing: bool,
+    pub speed_pps: f64,
+}
+
+#[derive(Debug, Default)]
+struct Playback {
+    task: Option<AbortHandle>,
+    speed_pps: f64,
+}
+
+/// The messages of the WebSocket, as JSON objects with a `type`.
+#[derive(Debug, Serialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum Message<'a> {
+    Scene {
+        scene: &'a SceneModel,
+    },
+    Trajectory {
+        points_deg: &'a [[f64; 6]],
+        colliding: &'a [bool],
+        trace_mm: &'a [[f64; 3]],
+        /// The last whole-trajectory check, while no edit has made it stale.
+        check: Option<&'a TrajectoryCheck>,
+    },
+    State {
+        /// Grows with every state of the tab: the page drops one older than what it shows.
+        seq: u64,
+        snapshot: &'a Snapshot,
+        playback: PlaybackView,
+    },
+    Progress {
+        job: &'static str,
+        done: usize,
+        total: usize,
+    },
+}
+
+fn encode(message: &Message) -> Arc<str> {
+    // Every field serializes (numbers, strings, flags); an error here is a bug.
+    serde_json::to_string(message).map_or_else(|_| Arc::from("{\"type\":\"error\"}"), Arc::from)
+}
+
+/// One tab: its session and what its page is sent.
+#[derive(Debug)]
+pub struct Tab {
+    id: String,
+    session: Mutex<Session>,
+    seq: AtomicU64,
+    scene: watch::Sender<Arc<str>>,
+    trajectory: watch::Sender<Arc<str>>,
+    state: watch::Sender<Arc<str>>,
+    events: broadcast::Sender<Arc<str>>,
+    playback: Mutex<Playback>,
+    job: Mutex<Option<CancelToken>>,
+    last_used: Mutex<Instant>,
+    sockets: AtomicUsize,
+}
+
+fn lock<T>(mutex: &Mutex<T>) -> MutexGuard<'_, T> {
+    // A panic while holding a lock leaves the data as the last completed step made it.
+    mutex.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// The channels a page listens to.
+#[derive(Debug)]
+pub struct Listener {
+    pub scene: watch::Receiver<Arc<str>>,
+    pub trajectory: watch::Receiver<Arc<str>>,
+    pub state: watch::Receiver<Arc<str>>,
+    pub events: broadcast::Receiver<Arc<str>>,
+}
+
+impl Tab {
+    pub fn new(id: String, session: Session, shared: &Shared) -> Arc<Self> {
+        let empty: Arc<str> = Arc::from("");
+        let tab = Arc::new(Self {
+            id,
+            session: Mutex::new(session),
+            seq: AtomicU64::new(0),
+            scene: watch::Sender::new(empty.clone()),
+            trajectory: watch::Sender::new(empty.clone()),
+            state: watch::Sender::new(empty),
+            events: broadcast::Sender::new(EVENT_BACKLOG),
+            playback: Mutex::new(Playback { task: None, speed_pps: 50.0 }),
+            job: Mutex::new(None),
+            last_used: Mutex::new(Instant::now()),
+            sockets: AtomicUsize::new(0),
+        });
+        let session = lock(&tab.session);
+        tab.publish(shared, &session, Changes::ALL);
+        drop(session);
+        tab
+    }
+
+    pub fn id(&self) -> &str {
+        &self.id
+    }
+
+    /// The session, locked.
+    pub fn session(&self) -> MutexGuard<'_, Session> {
+        lock(&self.session)
+    }
+
+    /// Sends the page what `changes` touched, and the state; returns the state message.
+    pub fn publish(&self, shared: &Shared, session: &Session, changes: Changes) -> Arc<str> {
+        if changes.scene {
+            let mut scene = session.scene_model();
+            scene.cell_file = scene.cell_file.map(|p| shared.shown(&p).into());
+            self.scene.send_replace(encode(&Message::Scene { scene: &scene }));
+        }
+        if changes.trajectory {
+            let trajectory = session.trajectory();
+            let trace = session.trace();
+            self.trajectory.send_replace(encode(&Message::Trajectory {
+                points_deg: trajectory.points_deg(),
+                colliding: trajectory.colliding(),
+                trace_mm: trace.points_mm(),
+                check: session.last_check(),
+            }));
+        }
+        let mut snapshot = session.snapshot();
+        snapshot.path = snapshot.path.map(|p| shared.shown(&p).into());
+        let seq = self.seq.fetch_add(1, Ordering::Relaxed) + 1;
+        let state = encode(&Message::State { seq, snapshot: &snapshot, playback: self.playback_view() });
+        self.state.send_replace(state.clone());
+        state
+    }
+
+    /// Sends a job's progress to the page.
+    pub fn progress(&self, job: &'static str, done: usize, total: usize) {
+        let _ = self.events.send(encode(&Message::Progress { job, done, total }));
+    }
+
+    /// The latest messages, and the channels that carry the next ones.
+    pub fn listen(&self) -> Listener {
+        Listener {
+            scene: self.scene.subscribe(),
+            trajectory: self.trajectory.subscribe(),
+            state: self.state.subscribe(),
+            events: self.events.subscribe(),
+        }
+    }
+
+    pub fn touch(&self) {
+        *lock(&self.last_used) = Instant::now();
+    }
+
+    /// A page connected (true) or left (false); the last one to leave stops the playback.
+    pub fn connected(&self, on: bool) {
+        if on {
+            self.sockets.fetch_add(1, Ordering::Relaxed);
+        } else if self.sockets.fetch_sub(1, Ordering::Relaxed) == 1 {
+            self.stop_playback();
+        }
+        self.touch();
+    }
+
+    fn idle_for(&self) -> Option<Duration> {
+        (self.sockets.load(Ordering::Relaxed) == 0).then(|| lock(&self.last_used).elapsed())
+    }
+
+    fn playback_view(&self) -> PlaybackView {
+        let playback = lock(&self.playback);
+        PlaybackView { playing: playback.task.is_some(), speed_pps: playback.speed_pps }
+    }
+
+    /// Starts the automatic playback at `speed_pps` from the current point (from the first
+    /// when at the last), stepping at most 60 times a second.
+    pub fn play(self: &Arc<Self>, shared: &Arc<Shared>, speed_pps: f64) -> Result<(), ConsoleError> {
+        if !(speed_pps.is_finite() && speed_pps > 0.0 && speed_pps <= MAX_SPEED_PPS) {
+            return Err(ConsoleError::bad_request("the playback speed must be above 0 and at most 100000 points/s"));
+        }
+        self.stop_playback();
+        {
+            let mut session = self.session();
+            if session.point_number() == Some(session.trajectory().len()) {
+                let _ = session.goto(1);
+            }
+        }
+        let tick_s = (1.0 / speed_pps).max(1.0 / MAX_TICKS_PER_S);
+        let per_tick = (speed_pps * tick_s).round().max(1.0) as usize;
+        let (weak, shared) = (Arc::downgrade(self), Arc::downgrade(shared));
+        let task = tokio::spawn(playback(weak, shared, Duration::from_secs_f64(tick_s), per_tick));
+        *lock(&self.playback) = Playback { task: Some(task.abort_handle()), speed_pps };
+        Ok(())
+    }
+
+    /// Stops the automatic playback; true if it was playing.
+    pub fn stop_playback(&self) -> bool {
+        let mut playback = lock(&self.playback);
+        let task = playback.task.take();
+        task.map(|t| t.abort()).is_some()
+    }
+
+    /// Marks a job as running in this tab, unless one already is.
+    pub fn start_job(self: &Arc<Self>) -> Result<JobGuard, ConsoleError> {
+        let mut job = lock(&self.job);
+        if job.is_some() {
+            return Err(ConsoleError::Busy);
+        }
+        let token = CancelToken::new();
+        *job = Some(token.clone());
+        Ok(JobGuard { tab: self.clone(), token })
+    }
+
+    /// Cancels the running job; true if there was one.
+    pub fn cancel_job(&self) -> bool {
+        lock(&self.job).as_ref().map(CancelToken::cancel).is_some()
+    }
+}
+
+/// A running job; dropping it frees the tab for the next one.
+#[derive(Debug)]
+pub struct JobGuard {
+    tab: Arc<Tab>,
+    pub token: CancelToken,
+}
+
+impl Drop for JobGuard {
+    fn drop(&mut self) {
+        *lock(&self.tab.job) = None;
+    }
+}
+
+/// The playback loop: a weak hold on the tab, so a dropped tab ends it.
+async fn playback(tab: Weak<Tab>, shared: Weak<Shared>, tick: Duration, per_tick: usize) {
+    let mut ticker = tokio::time::interval(tick);
+    ticker.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+    ticker.tick().await;
+    loop {
+        ticker.tick().await;
+        let (Some(tab), Some(shared)) = (tab.upgrade(), shared.upgrade()) else { return };
+        let mut session = tab.session();
+        let moved = (0..per_tick).take_while(|_| session.next_point()).count();
+        let at_end = moved < per_tick;
+        if at_end {
+            lock(&tab.playback).task = None;
+        }
+        tab.publish(&shared, &session, Changes::STATE);
+        if at_end {
+            return;
+        }
+    }
+}
+
+/// The tabs' sessions, at most `max`; one left with no page for `idle` is dropped.
+#[derive(Debug)]
+pub struct Tabs {
+    tabs: Mutex<HashMap<String, Arc<Tab>>>,
+    max: usize,
+    idle: Duration,
+}
+
+impl Tabs {
+    pub fn new(max: usize, idle: Duration) -> Self {
+        Self { tabs: Mutex::new(HashMap::new()), max, idle }
+    }
+
+    /// Adds a tab, dropping the sessions idle too long, and when full the one idle longest.
+    pub fn insert(&self, tab: Arc<Tab>) -> Result<(), ConsoleError> {
+        let mut tabs = lock(&self.tabs);
+        let expired: Vec<String> =
+            tabs.iter().filter(|(_, t)| t.idle_for().is_some_and(|d| d > self.idle)).map(|(k, _)| k.clone()).collect();
+        for id in expired {
+            if let Some(t) = tabs.remove(&id) {
+                t.stop_playback();
+            }
+        }
+        if tabs.len() >= self.max {
+            let oldest = tabs.iter().filter_map(|(k, t)| Some((t.idle_for()?, k.clone()))).max();
+            let (_, id) = oldest.ok_or(ConsoleError::TooManySessions { max: self.max })?;
+            if let Some(t) = tabs.remove(&id) {
+                t.stop_playback();
+            }
+        }
+        tabs.insert(tab.id.clone(), tab);
+        Ok(())
+    }
+
+    pub fn get(&self, id: &str) -> Result<Arc<Tab>, ConsoleError> {
+        let tab = lock(&self.tabs).get(id).cloned().ok_or(ConsoleError::NoSession)?;
+        tab.touch();
+        Ok(tab)
+    }
+
+    /// How many tabs have a session.
+    pub fn len(&self) -> usize {
+        lock(&self.tabs).len()
+    }
+}

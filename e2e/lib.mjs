@@ -1,0 +1,99 @@
+// What the end-to-end tests and benchmarks share: a console started on a free port over a
+// scratch root, and Debian's chromium driven by playwright-core.
+
+import { spawn } from 'node:child_process';
+import { cpSync, mkdirSync, mkdtempSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+
+export const HERE = dirname(fileURLToPath(import.meta.url));
+export const REPO = resolve(HERE, '..');
+export const ARTIFACTS = join(HERE, 'artifacts');
+const BINARY = process.env.TRAJETO_BIN || join(REPO, 'target/debug/trajeto');
+const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
+
+/// A scratch root holding a copy of the repository's examples.
+export function scratchRoot() {
+  const root = mkdtempSync(join(tmpdir(), 'trajeto-e2e-'));
+  cpSync(join(REPO, 'examples'), join(root, 'examples'), { recursive: true });
+  return root;
+}
+
+/// `trajeto serve --bind 127.0.0.1:0 …`; resolves with its address once it printed it.
+export function startConsole(args = [], root = scratchRoot()) {
+  return new Promise((resolvePromise, reject) => {
+    const child = spawn(BINARY, ['serve', '--bind', '127.0.0.1:0', '--root', root, ...args], {
+      stdio: ['ignore', 'pipe', 'pipe'],
+    });
+    let out = '';
+    let err = '';
+    const timer = setTimeout(() => reject(new Error(`no address printed in 30 s: ${err}`)), 30_000);
+    child.stderr.on('data', (d) => (err += d));
+    child.stdout.on('data', (d) => {
+      out += d;
+      const match = /^trajeto console: (http:\/\/[^/]+)\/\?token=(\S+)$/m.exec(out);
+      if (match) {
+        clearTimeout(timer);
+        resolvePromise({ base: match[1], token: match[2], url: `${match[1]}/?token=${match[2]}`, root, child, stderr: () => err });
+      }
+    });
+    child.on('exit', (code) => {
+      clearTimeout(timer);
+      reject(new Error(`trajeto serve exited with ${code}: ${err}`));
+    });
+  });
+}
+
+export function stopConsole(console_) {
+  console_.child.removeAllListeners('exit');
+  console_.child.kill('SIGTERM');
+}
+
+/// Headless chromium as this machine runs it (no GPU: WebGL through SwiftShader).
+export function launch() {
+  mkdirSync(ARTIFACTS, { recursive: true });
+  const userDataDir = mkdtempSync(join(tmpdir(), 'trajeto-chromium-'));
+  return chromium.launchPersistentContext(userDataDir, {
+    executablePath: CHROMIUM,
+    headless: true,
+    viewport: { width: 1280, height: 800 },
+    acceptDownloads: true,
+    args: [
+      '--no-sandbox',
+      '--disable-gpu',
+      '--enable-unsafe-swiftshader',
+      '--use-angle=swiftshader',
+      '--disable-quic',
+      '--no-first-run',
+      '--disable-background-networking',
+      '--disable-component-update',
+      '--disable-sync',
+    ],
+  });
+}
+
+/// Opens `page` (`simula.html`, …) of the console with its token.
+export async function open(context, console_, page = '', query = '') {
+  const tab = await context.newPage();
+  const errors = [];
+  tab.on('pageerror', (e) => errors.push(e.message));
+  tab.errors = errors;
+  await tab.goto(`${console_.base}/${page}?token=${console_.token}${query}`);
+  return tab;
+}
+
+export const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+
+/// Waits until `read()` (a promise) satisfies `ok`, or fails with `what` and the last value.
+export async function until(read, ok, what, timeoutMs = 15_000) {
+  const end = Date.now() + timeoutMs;
+  let last;
+  while (Date.now() < end) {
+    last = await read();
+    if (ok(last)) return last;
+    await sleep(50);
+  }
+  throw new Error(`${what}: still ${JSON.stringify(last)} after ${timeoutMs} ms`);
+}

@@ -1,0 +1,132 @@
+// The console's HTTP API and WebSocket, for every page. Errors carry the server's message.
+
+export class ApiError extends Error {
+  constructor(status, kind, message) {
+    super(message);
+    this.status = status;
+    this.kind = kind;
+  }
+}
+
+async function call(method, path, body) {
+  const options = { method, credentials: 'same-origin', headers: {} };
+  if (body !== undefined) {
+    options.headers['content-type'] = 'application/json';
+    options.body = JSON.stringify(body);
+  }
+  let response;
+  try {
+    response = await fetch(path, options);
+  } catch (e) {
+    throw new ApiError(0, 'network', `the console does not answer (${e.message}): is trajeto serve still running?`);
+  }
+  const text = await response.text();
+  let data = null;
+  try {
+    data = text ? JSON.parse(text) : null;
+  } catch {
+    data = text;
+  }
+  if (!response.ok) {
+    const message = (data && data.message) || `HTTP ${response.status}`;
+    throw new ApiError(response.status, (data && data.kind) || 'error', message);
+  }
+  return data;
+}
+
+export const get = (path) => call('GET', path);
+export const post = (path, body = {}) => call('POST', path, body);
+
+export function param(name) {
+  return new URLSearchParams(location.search).get(name);
+}
+
+/// The URL's query without the token (the cookie carries it from the first page on), with
+/// `changes` applied.
+export function rewriteUrl(changes) {
+  const query = new URLSearchParams(location.search);
+  query.delete('token');
+  for (const [k, v] of Object.entries(changes)) {
+    if (v === null || v === undefined) query.delete(k);
+    else query.set(k, v);
+  }
+  const text = query.toString();
+  history.replaceState(null, '', location.pathname + (text ? `?${text}` : ''));
+}
+
+/// This tab's session: the one in the URL, or a new one (opening `?open=` if given).
+export async function tabSession() {
+  let id = param('session');
+  if (!id) {
+    const open = param('open');
+    const created = await post('/api/sessions', open ? { open } : {});
+    id = created.id;
+  }
+  rewriteUrl({ session: id, open: null });
+  return id;
+}
+
+/// Starts over with a new session when the server no longer knows this one.
+export function sessionLost(error) {
+  if (error instanceof ApiError && error.status === 404 && /no such session/.test(error.message)) {
+    rewriteUrl({ session: null });
+    location.reload();
+    return true;
+  }
+  return false;
+}
+
+/// The tab's WebSocket: `handlers[type](message)` for each message; reconnects when dropped.
+export function connect(id, handlers, onStatus = () => {}) {
+  let delay = 250;
+  const open = () => {
+    const scheme = location.protocol === 'https:' ? 'wss' : 'ws';
+    const socket = new WebSocket(`${scheme}://${location.host}/api/s/${id}/ws`);
+    socket.onopen = () => {
+      delay = 250;
+      onStatus(true);
+    };
+    socket.onmessage = (event) => {
+      const message = JSON.parse(event.data);
+      const handler = handlers[message.type];
+      if (handler) handler(message);
+    };
+    socket.onclose = () => {
+      onStatus(false);
+      setTimeout(open, delay);
+      delay = Math.min(delay * 2, 5000);
+    };
+  };
+  open();
+}
+
+/// The navigation bar's links carry the tab's session.
+export function navigation(id) {
+  for (const a of document.querySelectorAll('nav a[data-page]')) {
+    const page = a.dataset.page;
+    a.href = id && page !== 'index' ? `${page}.html?session=${id}` : `${page}.html`;
+    if (location.pathname.endsWith(`/${page}.html`) || (page === 'index' && location.pathname === '/')) {
+      a.classList.add('here');
+    }
+  }
+}
+
+/// Shows `text` in the page's message line (`error` in red).
+export function say(text, error = false) {
+  const line = document.getElementById('message');
+  if (!line) return;
+  line.textContent = text;
+  line.classList.toggle('error', error);
+}
+
+/// Runs `work`, showing its error in the message line.
+export async function attempt(work) {
+  try {
+    return await work();
+  } catch (e) {
+    if (!sessionLost(e)) say(e.message, true);
+    return undefined;
+  }
+}
+
+export const fmt = (v, digits = 2) => (Number.isFinite(v) ? v.toFixed(digits) : String(v));
