@@ -54,15 +54,16 @@ export function rewriteUrl(changes) {
   history.replaceState(null, '', location.pathname + (text ? `?${text}` : ''));
 }
 
-/// This tab's session: the one in the URL, or a new one (opening `?open=` if given).
-export async function tabSession() {
+/// This tab's session: the one in the URL, or a new one; a trajectory in `?open=` opens in
+/// it when `openTrajectory` (Simula), and other pages read `?open=` themselves.
+export async function tabSession(openTrajectory = false) {
   let id = param('session');
+  const open = openTrajectory ? param('open') : null;
   if (!id) {
-    const open = param('open');
-    const created = await post('/api/sessions', open ? { open } : {});
-    id = created.id;
+    id = (await post('/api/sessions', {})).id;
   }
   rewriteUrl({ session: id, open: null });
+  if (open) await attempt(() => post(`/api/s/${id}/command`, { op: 'open', path: open }));
   return id;
 }
 

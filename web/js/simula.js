@@ -13,7 +13,7 @@ const TESTS = [
 const CARTESIAN = ['x', 'y', 'z', 'ψ', 'θ', 'φ'];
 const $ = (id) => document.getElementById(id);
 
-const id = await tabSession();
+const id = await tabSession(true);
 navigation(id);
 const viewer = new Viewer($('views'));
 const plots = {

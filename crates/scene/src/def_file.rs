@@ -334,20 +334,30 @@ pub fn def_files(object: &Object) -> Vec<DefFile> {
     files.into_iter().map(|(_, file)| file).collect()
 }
 
-/// Writes `object`'s files into `dir`, all or none: each goes to a temporary file, and they
-/// are renamed into place together once every one is written. Returns the path of the top
-/// file.
+/// Where each of `object`'s definition files ([`def_files`]) goes in `dir`: over a file
+/// already there under the same name in another case (a COMPOSE names its children in DOS's
+/// case-blind way: `Cilind1.Def` is `CILIND1.DEF`), else under its own name.
+pub fn def_paths(object: &Object, dir: impl AsRef<Path>) -> Vec<(PathBuf, DefFile)> {
+    let dir = dir.as_ref();
+    def_files(object)
+        .into_iter()
+        .map(|file| (find(&Disk::unbounded(), dir, &file.name, None).unwrap_or_else(|| dir.join(&file.name)), file))
+        .collect()
+}
+
+/// Writes `object`'s files into `dir` (see [`def_paths`]), all or none: each goes to a
+/// temporary file, and they are renamed into place together once every one is written.
+/// Returns the path of the top file.
 pub fn write_def(object: &Object, dir: impl AsRef<Path>) -> Result<PathBuf, SceneError> {
     let dir = dir.as_ref();
-    let files = def_files(object);
+    let files = def_paths(object, dir);
     let mut outputs = Outputs::new();
-    for file in &files {
-        let path = dir.join(&file.name);
-        outputs.claim(&format!("definition file {}", file.name), &path)?;
-        outputs.stage(&path, |w| w.write_all(file.text.as_bytes()))?;
+    for (path, file) in &files {
+        outputs.claim(&format!("definition file {}", file.name), path)?;
+        outputs.stage(path, |w| w.write_all(file.text.as_bytes()))?;
     }
     outputs.commit()?;
-    Ok(dir.join(files.first().map_or("", |f| f.name.as_str())))
+    Ok(files.into_iter().next().map_or_else(|| dir.to_path_buf(), |(path, _)| path))
 }
 
 #[derive(Debug)]
@@ -660,5 +670,19 @@ mod tests {
             })
             .collect();
         assert_eq!(radii, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+    }
+
+    #[test]
+    fn written_back_a_child_overwrites_its_file_in_another_case() {
+        let dir = dir_with(&[
+            ("TOP.DEF", &compose(&["Cilind_M.Def;", "null;", "null;", "null;", "null;"])),
+            ("CILIND_M.DEF", CYLINDER),
+        ]);
+        let top = read_def(dir.path().join("TOP.DEF")).unwrap();
+        write_def(&top, dir.path()).unwrap();
+        let mut names: Vec<String> =
+            std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into()).collect();
+        names.sort();
+        assert_eq!(names, ["CILIND_M.DEF", "TOP.DEF"], "no second file beside the first");
     }
 }

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use trajeto_app::{Project, is_def};
 use trajeto_kin::Pose;
 use trajeto_plan::CheckOptions;
-use trajeto_scene::{Cell, EnvironmentData, MAX_PARTS, Object, ObjectKind, Role, def_files, write_def};
+use trajeto_scene::{Cell, EnvironmentData, MAX_PARTS, Object, ObjectKind, Role, def_paths, write_def};
 use trajeto_sim::{PartModel, SceneModel, column_major};
 
 use crate::api::{Body, blocking};
@@ -152,7 +152,7 @@ pub struct SavedFiles {
 fn save_object(app: &App, object: &Object, dir: &Path) -> Result<Vec<String>, ConsoleError> {
     let dir = app.resolve_path(dir)?;
     let names: Vec<PathBuf> =
-        def_files(object).iter().map(|f| app.resolve_path(&dir.join(&f.name))).collect::<Result<_, _>>()?;
+        def_paths(object, &dir).iter().map(|(path, _)| app.resolve_path(path)).collect::<Result<_, _>>()?;
     write_def(object, &dir)?;
     Ok(names.iter().map(|p| app.shown(p)).collect())
 }

@@ -1,0 +1,209 @@
+// The console's end-to-end tests: the issue's eight scenarios in Debian's chromium, against
+// `target/debug/trajeto serve --bind 127.0.0.1:0` over a scratch copy of the examples.
+// Screenshots of each view go to e2e/artifacts/. Run with `node e2e/run.mjs` (or `npm test`
+// in e2e/) after `cargo build`.
+
+import assert from 'node:assert/strict';
+import { readFileSync, writeFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { ARTIFACTS, launch, open, sleep, startConsole, stopConsole, until } from './lib.mjs';
+
+const text = (page, id) => page.getByTestId(id).innerText();
+const number = async (page, id) => Number(await text(page, id));
+const numbers = async (page, id) => (await text(page, id)).trim().split(/\s+/).map(Number);
+
+/// Pixels of the robot's colour in the views, read back right after a frame is drawn.
+export function robotPixels(page) {
+  return page.evaluate(() => {
+    const viewer = window.trajeto.viewer;
+    viewer.render();
+    const gl = viewer.renderer.getContext();
+    const [w, h] = [gl.drawingBufferWidth, gl.drawingBufferHeight];
+    const px = new Uint8Array(w * h * 4);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    let count = 0;
+    for (let i = 0; i < px.length; i += 4) {
+      const [r, g, b] = [px[i], px[i + 1], px[i + 2]];
+      if (r > 120 && r - b > 90 && g > 0.45 * r && g < 0.85 * r) count++;
+    }
+    return count;
+  });
+}
+
+async function simula(context, server) {
+  const page = await open(context, server, 'simula.html');
+  await until(() => number(page, 'point-count'), (n) => n === 813, 'the demo has 813 points');
+  await until(() => robotPixels(page), (n) => n > 2000, 'the robot is drawn');
+  return page;
+}
+
+async function shoot(page, name) {
+  await sleep(300);
+  await page.screenshot({ path: join(ARTIFACTS, `${name}.png`) });
+  for (const view of ['view-3d', 'view-plan', 'view-front', 'view-left']) {
+    const element = page.getByTestId(view);
+    if (await element.isVisible()) await element.screenshot({ path: join(ARTIFACTS, `${name}-${view}.png`) });
+  }
+}
+
+const goto = async (page, n) => {
+  await page.getByTestId('goto-point').fill(String(n));
+  await page.getByTestId('goto-point').press('Enter');
+  await until(() => number(page, 'point-index'), (i) => i === n, `at point ${n}`);
+  await page.locator('body').click({ position: { x: 5, y: 790 } });
+};
+
+const scenarios = {
+  async 'the demo opens with the robot drawn'(context, server) {
+    const page = await simula(context, server);
+    assert.equal(await number(page, 'point-index'), 1);
+    assert.match(await text(page, 'collision'), /free/);
+    assert.deepEqual(page.errors, []);
+    await shoot(page, 'demo');
+  },
+
+  async 'playing the trajectory advances the point index, Esc stops it'(context, server) {
+    const page = await simula(context, server);
+    await page.fill('#speed', '200');
+    await page.getByTestId('play').click();
+    await until(() => number(page, 'point-index'), (i) => i > 40, 'the point index advances');
+    await page.keyboard.press('Escape');
+    await sleep(200);
+    const stopped = await number(page, 'point-index');
+    await sleep(400);
+    assert.equal(await number(page, 'point-index'), stopped, 'Esc stopped the playback');
+    await page.keyboard.press('x');
+    await until(() => number(page, 'point-index'), (i) => i === stopped + 1, 'X steps forward');
+    await page.keyboard.press('z');
+    await until(() => number(page, 'point-index'), (i) => i === stopped, 'Z steps back');
+  },
+
+  async 'a colliding point of Simulation 3 shows collision, a free one free'(context, server) {
+    const page = await simula(context, server);
+    await goto(page, 200);
+    await until(() => text(page, 'collision'), (t) => /collision/.test(t) && /robot\/robot/.test(t), 'point 200 collides');
+    await shoot(page, 'collision-200');
+    await goto(page, 1);
+    await until(() => text(page, 'collision'), (t) => /free/.test(t), 'point 1 is free');
+  },
+
+  async 'jogging a joint and a Cartesian axis moves the arm'(context, server) {
+    const page = await simula(context, server);
+    await goto(page, 100);
+    const q = await numbers(page, 'joints');
+    await page.keyboard.press('i');
+    await page.keyboard.press('1');
+    await until(() => numbers(page, 'joints'), (v) => Math.abs(v[0] - (q[0] + 1)) < 0.011, 'joint 1 moved by +1°');
+    const tcp = await numbers(page, 'tcp');
+    await page.keyboard.press('l');
+    await page.keyboard.press('3');
+    await until(() => numbers(page, 'tcp'), (v) => Math.abs(v[2] - (tcp[2] + 10)) < 0.11, 'z moved by +10 mm');
+    const after = await numbers(page, 'tcp');
+    assert.ok(Math.abs(after[0] - tcp[0]) < 0.11 && Math.abs(after[1] - tcp[1]) < 0.11, 'x and y stayed');
+    await page.keyboard.press('0');
+    await until(() => numbers(page, 'joints'), (v) => v.every((x) => x === 0), '0 zeroes the joints');
+  },
+
+  async 'jogging into a panel shows the collision'(context, server) {
+    const page = await simula(context, server);
+    await goto(page, 40);
+    await page.keyboard.press('l');
+    let hit = false;
+    for (let k = 0; k < 40 && !hit; k++) {
+      const before = await text(page, 'tcp');
+      await page.keyboard.press('1');
+      await until(() => Promise.all([text(page, 'tcp'), page.locator('#message').innerText()]), ([t, m]) => t !== before || m, 'the jog answered');
+      hit = /robot\/panel/.test(await text(page, 'collision'));
+    }
+    assert.ok(hit, 'pushing along +x from point 40 reaches Painel5p');
+    assert.match(await text(page, 'collision'), /collision/);
+    await shoot(page, 'jog-into-panel');
+  },
+
+  async 'insert and delete a point, save, read the file back'(context, server) {
+    const page = await simula(context, server);
+    page.on('dialog', (dialog) => dialog.accept());
+    await goto(page, 10);
+    await page.keyboard.press('i');
+    await page.keyboard.press('2');
+    await page.click('#insert');
+    await until(() => number(page, 'point-count'), (n) => n === 814, 'a point was inserted');
+    assert.equal(await number(page, 'point-index'), 11);
+    await page.click('#delete');
+    await until(() => number(page, 'point-count'), (n) => n === 813, 'the point was deleted');
+    await page.click('#undo');
+    await until(() => number(page, 'point-count'), (n) => n === 814, 'undo puts it back');
+    await page.fill('#save-path', 'saved.ref');
+    await page.click('#save');
+    await until(() => page.locator('#message').innerText(), (m) => /saved\.ref/.test(m), 'saved');
+    const path = join(server.root, 'saved.ref');
+    const rows = (file) => readFileSync(file, 'utf8').split('\n').filter((l) => /^-?\d/.test(l.trim()));
+    assert.equal(rows(path).length, 814, 'the file has the 814 points');
+    assert.match(readFileSync(path, 'utf8'), /simulation3\.toml/, 'its header names the cell');
+    // Someone else changes the file: saving over it asks first (the dialog is accepted).
+    writeFileSync(path, readFileSync(path, 'utf8').replace('nome da trajetoria      : saved', 'nome da trajetoria      : other'));
+    await page.click('#delete');
+    await until(() => number(page, 'point-count'), (n) => n === 813, 'deleted again');
+    await page.fill('#save-path', '');
+    await page.click('#save');
+    await until(() => page.locator('#message').innerText(), (m) => /salvo em saved\.ref/.test(m), 'saved after asking');
+    assert.equal(rows(path).length, 813);
+    const download = page.waitForEvent('download');
+    await page.click('#download');
+    const file = await (await download).path();
+    assert.equal(rows(file).length, 813, 'the download is the trajectory');
+  },
+
+  async 'a two-segment task planned on Trajeto opens in Simula'(context, server) {
+    const page = await open(context, server, 'trajeto.html');
+    await page.click('#new');
+    await page.fill('#task-path', 'two.toml');
+    await page.getByTestId('plan').click();
+    const summary = await until(() => page.locator('#plan-summary').innerText(), (t) => /pontos/.test(t), 'planned');
+    const points = Number(summary.split(' ')[0]);
+    assert.ok(points > 40, `${points} points`);
+    assert.equal(await page.locator('#report tbody tr').count(), 2, 'a report row per segment');
+    await page.screenshot({ path: join(ARTIFACTS, 'trajeto-planned.png') });
+    await page.click('#save');
+    await until(() => page.locator('#message').innerText(), (m) => /two\.toml/.test(m), 'task saved');
+    assert.match(readFileSync(join(server.root, 'two.toml'), 'utf8'), /\[\[segment\]\]/);
+    await page.getByTestId('open-in-simula').click();
+    await until(() => number(page, 'point-count'), (n) => n === points, 'Simula shows the planned trajectory');
+    await until(() => robotPixels(page), (n) => n > 2000, 'the robot is drawn');
+    await shoot(page, 'trajeto-in-simula');
+  },
+
+  async 'editing a primitive on Obstáculo changes its world coordinates'(context, server) {
+    const page = await open(context, server, 'obstaculo.html', '&open=examples/cells/thesis/PAINEL31.DEF');
+    const world = (k, i) => page.getByTestId(`world-${k}-${i}`).innerText();
+    await until(() => world(1, 0), (x) => x === '700.00', 'Cilindro Superior at x = 700 in the world');
+    await page.locator('input[data-k="1"][data-local="2"]').fill('900');
+    await until(() => world(1, 0), (x) => x === '800.00', 'moved 100 mm along its file z, which is the world x');
+    await shoot(page, 'obstaculo');
+    await page.click('#save');
+    await until(() => page.locator('#message').innerText(), (m) => /salvo/.test(m), 'saved');
+    assert.match(readFileSync(join(server.root, 'examples/cells/thesis/CILIND1.DEF'), 'utf8'), /900/);
+  },
+};
+
+const only = process.argv[2];
+const server = await startConsole();
+const context = await launch();
+let [passed, failed] = [0, 0];
+for (const [name, run] of Object.entries(scenarios)) {
+  if (only && !name.includes(only)) continue;
+  const started = Date.now();
+  try {
+    await run(context, server);
+    passed++;
+    console.log(`ok   ${name} (${Date.now() - started} ms)`);
+  } catch (e) {
+    failed++;
+    console.log(`FAIL ${name}\n     ${e.stack.split('\n').slice(0, 3).join('\n     ')}`);
+  }
+  for (const page of context.pages()) await page.close();
+}
+await context.close();
+stopConsole(server);
+console.log(`e2e: ${passed} passed, ${failed} failed`);
+process.exit(failed ? 1 : 0);
