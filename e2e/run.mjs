@@ -122,7 +122,11 @@ const scenarios = {
 
   async 'insert and delete a point, save, read the file back'(context, server) {
     const page = await simula(context, server);
-    page.on('dialog', (dialog) => dialog.accept());
+    let asked = 0;
+    page.on('dialog', (dialog) => {
+      asked++;
+      dialog.accept();
+    });
     await goto(page, 10);
     await page.keyboard.press('i');
     await page.keyboard.press('2');
@@ -148,6 +152,7 @@ const scenarios = {
     await page.click('#save');
     await until(() => page.locator('#message').innerText(), (m) => /salvo em saved\.ref/.test(m), 'saved after asking');
     assert.equal(rows(path).length, 813);
+    assert.equal(asked, 1, 'overwriting a file changed on disk was asked first');
     const download = page.waitForEvent('download');
     await page.click('#download');
     const file = await (await download).path();

@@ -371,9 +371,13 @@ impl Session {
                 return Err(SimError::ChangedOnDisk { path: target });
             }
         }
-        let bytes = self.ref_bytes(&target)?;
-        write_atomically(&target, |w| std::io::Write::write_all(w, &bytes))?;
-        self.trajectory.header.name = target.file_stem().map(|s| s.to_string_lossy().into_owned());
+        // The file names the trajectory after itself, as `trajeto plan` names its output.
+        let name = target.file_stem().map(|s| s.to_string_lossy().into_owned());
+        let before = std::mem::replace(&mut self.trajectory.header.name, name);
+        let written = self
+            .ref_bytes(&target)
+            .and_then(|bytes| Ok(write_atomically(&target, |w| std::io::Write::write_all(w, &bytes)).map(|()| bytes)?));
+        let bytes = written.inspect_err(|_| self.trajectory.header.name = before)?;
         self.file_hash = Some(hash(&bytes));
         self.path = Some(target.clone());
         self.dirty = false;

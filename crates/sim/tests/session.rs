@@ -187,6 +187,12 @@ fn saving_refuses_to_overwrite_a_file_changed_on_disk() {
     assert!(matches!(s.save(None, false), Err(SimError::NoPath)));
     s.save(Some(&path), false).unwrap();
     assert!(!s.is_dirty());
+    // Saved elsewhere, the file is named after itself, as a download of it would be.
+    let copy = dir.path().join("copy.ref");
+    s.save(Some(&copy), false).unwrap();
+    let saved = std::fs::read(&copy).unwrap();
+    assert!(String::from_utf8_lossy(&saved).contains("nome da trajetoria      : copy\n"));
+    assert_eq!(s.ref_bytes(&copy).unwrap(), saved);
     // Reopened, its header brings the cell back.
     let disk: Arc<dyn Source> = Arc::new(Disk::unbounded());
     let mut reopened = Session::open(disk, &path, Given::default()).unwrap();

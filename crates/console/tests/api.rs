@@ -1,0 +1,343 @@
+//! The console's API over real HTTP on 127.0.0.1 (a free port per test): the token on every
+//! request and the WebSocket, the root bound (paths, headers, symbolic links), bad input
+//! answered 4xx with a readable message and no file contents, sessions independent, and a
+//! server that keeps serving after bad requests.
+
+#![allow(clippy::unwrap_used)] // in the helpers too: a failure there is the test failing
+
+use std::io::{Read, Write};
+use std::net::{SocketAddr, TcpStream};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use serde_json::{Value, json};
+use trajeto_console::{Config, Console, ConsoleError, ServerLimits, Token};
+
+const TOKEN: &str = "test-token-0123456789abcdef";
+
+/// A console over `root`, served on its own runtime for the rest of the test run.
+fn serve(root: &Path) -> SocketAddr {
+    let token = {
+        let file = root.join(".token");
+        std::fs::write(&file, TOKEN).unwrap();
+        Token::from_file(&file).unwrap()
+    };
+    let config = Config {
+        bind: "127.0.0.1:0".parse().unwrap(),
+        root: root.to_path_buf(),
+        limits: ServerLimits { max_body_bytes: 64 << 10, ..ServerLimits::default() },
+        ..Config::new(token)
+    };
+    let console = Console::new(config).unwrap();
+    let address = console.address();
+    std::thread::spawn(move || {
+        let runtime = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build().unwrap();
+        runtime.block_on(console.run()).unwrap();
+    });
+    address
+}
+
+struct Answer {
+    status: u16,
+    headers: String,
+    body: String,
+}
+
+impl Answer {
+    fn json(&self) -> Value {
+        serde_json::from_str(&self.body).unwrap_or_else(|e| panic!("{e}: {}", self.body))
+    }
+}
+
+/// One HTTP/1.1 request; `auth` is added as a header line (or nothing).
+fn request(address: SocketAddr, method: &str, path: &str, auth: &str, body: Option<&str>) -> Answer {
+    let mut stream = TcpStream::connect(address).unwrap();
+    stream.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
+    let body = body.unwrap_or("");
+    let mut head = format!("{method} {path} HTTP/1.1\r\nHost: {address}\r\nConnection: close\r\n");
+    if !auth.is_empty() {
+        head.push_str(auth);
+        head.push_str("\r\n");
+    }
+    if method == "POST" {
+        head.push_str(&format!("Content-Type: application/json\r\nContent-Length: {}\r\n", body.len()));
+    }
+    head.push_str("\r\n");
+    stream.write_all(head.as_bytes()).unwrap();
+    // A server that refuses a body too large may close before reading it all.
+    let _ = stream.write_all(body.as_bytes());
+    let mut raw = Vec::new();
+    stream.read_to_end(&mut raw).unwrap();
+    let text = String::from_utf8_lossy(&raw).into_owned();
+    let (headers, body) = text.split_once("\r\n\r\n").unwrap_or((&text, ""));
+    let status = headers.split(' ').nth(1).and_then(|s| s.parse().ok()).unwrap_or(0);
+    let body =
+        if headers.to_ascii_lowercase().contains("transfer-encoding: chunked") { unchunk(body) } else { body.into() };
+    Answer { status, headers: headers.to_string(), body }
+}
+
+fn unchunk(mut body: &str) -> String {
+    let mut out = String::new();
+    while let Some((size, rest)) = body.split_once("\r\n") {
+        let n = usize::from_str_radix(size.trim(), 16).unwrap_or(0);
+        if n == 0 {
+            break;
+        }
+        out.push_str(&rest[..n]);
+        body = &rest[n + 2..];
+    }
+    out
+}
+
+const BEARER: &str = "Authorization: Bearer test-token-0123456789abcdef";
+
+fn get(address: SocketAddr, path: &str) -> Answer {
+    request(address, "GET", path, BEARER, None)
+}
+
+fn post(address: SocketAddr, path: &str, body: &str) -> Answer {
+    request(address, "POST", path, BEARER, Some(body))
+}
+
+fn new_session(address: SocketAddr) -> String {
+    let answer = post(address, "/api/sessions", "{}");
+    assert_eq!(answer.status, 200, "{}", answer.body);
+    answer.json()["id"].as_str().unwrap().to_string()
+}
+
+fn command(address: SocketAddr, id: &str, command: Value) -> Answer {
+    post(address, &format!("/api/s/{id}/command"), &command.to_string())
+}
+
+fn root() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("root")).unwrap();
+    dir
+}
+
+#[test]
+fn every_request_needs_the_token() {
+    let dir = root();
+    let address = serve(&dir.path().join("root"));
+    let id = new_session(address);
+    let ws = format!("/api/s/{id}/ws");
+    for (method, path) in [
+        ("GET", "/"),
+        ("GET", "/simula.html"),
+        ("GET", "/js/viewer.js"),
+        ("GET", "/vendor/three/LICENSE"),
+        ("GET", "/api/info"),
+        ("POST", "/api/sessions"),
+        ("GET", ws.as_str()),
+    ] {
+        for auth in
+            ["", "Authorization: Bearer wrong-token-0123456789", "Cookie: trajeto_token_1=test-token-0123456789abcdef"]
+        {
+            let answer = request(address, method, path, auth, (method == "POST").then_some("{}"));
+            assert_eq!(answer.status, 401, "{method} {path} with {auth:?}");
+            assert!(answer.json()["message"].as_str().unwrap().contains("token"));
+        }
+    }
+    let upgrade = "Upgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Version: 13\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==";
+    assert_eq!(request(address, "GET", &ws, upgrade, None).status, 401, "the WebSocket too");
+    // The query opens the page and sets the cookie, which then carries the token.
+    let page = request(address, "GET", &format!("/?token={TOKEN}"), "", None);
+    assert_eq!(page.status, 200);
+    assert!(page.body.contains("Sistema"));
+    let cookie = format!("trajeto_token_{}={TOKEN}", address.port());
+    assert!(page.headers.contains(&cookie), "{}", page.headers);
+    assert_eq!(request(address, "GET", "/js/api.js", &format!("Cookie: {cookie}"), None).status, 200);
+    assert_eq!(get(address, "/api/info").status, 200);
+}
+
+/// Reads one WebSocket frame the server sent (unmasked), as text.
+fn read_frame(stream: &mut TcpStream) -> String {
+    let mut head = [0u8; 2];
+    stream.read_exact(&mut head).unwrap();
+    let mut len = u64::from(head[1] & 0x7f);
+    if len == 126 {
+        let mut b = [0u8; 2];
+        stream.read_exact(&mut b).unwrap();
+        len = u64::from(u16::from_be_bytes(b));
+    } else if len == 127 {
+        let mut b = [0u8; 8];
+        stream.read_exact(&mut b).unwrap();
+        len = u64::from_be_bytes(b);
+    }
+    let mut payload = vec![0u8; usize::try_from(len).unwrap()];
+    stream.read_exact(&mut payload).unwrap();
+    String::from_utf8(payload).unwrap()
+}
+
+#[test]
+fn the_websocket_sends_the_scene_then_the_state() {
+    let dir = root();
+    let address = serve(&dir.path().join("root"));
+    let id = new_session(address);
+    let mut stream = TcpStream::connect(address).unwrap();
+    stream.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
+    let handshake = format!(
+        "GET /api/s/{id}/ws HTTP/1.1\r\nHost: {address}\r\n{BEARER}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n\
+         Sec-WebSocket-Version: 13\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n\r\n"
+    );
+    stream.write_all(handshake.as_bytes()).unwrap();
+    let mut response = Vec::new();
+    while !response.ends_with(b"\r\n\r\n") {
+        let mut byte = [0u8; 1];
+        stream.read_exact(&mut byte).unwrap();
+        response.push(byte[0]);
+    }
+    assert!(String::from_utf8_lossy(&response).starts_with("HTTP/1.1 101"));
+    let types: Vec<String> = (0..3)
+        .map(|_| serde_json::from_str::<Value>(&read_frame(&mut stream)).unwrap()["type"].as_str().unwrap().into())
+        .collect();
+    assert_eq!(types, ["scene", "trajectory", "state"]);
+    assert_eq!(command(address, &id, json!({"op": "goto", "number": 200})).status, 200);
+    let pushed: Value = serde_json::from_str(&read_frame(&mut stream)).unwrap();
+    assert_eq!(pushed["snapshot"]["point_index"], 200);
+    assert_eq!(pushed["snapshot"]["collision"], true);
+}
+
+#[test]
+fn paths_outside_the_root_are_refused_everywhere() {
+    let dir = root();
+    let outside = dir.path().join("outside");
+    std::fs::create_dir(&outside).unwrap();
+    std::fs::write(outside.join("secret.toml"), "SECRET-CONTENT = 1\n").unwrap();
+    let inside = dir.path().join("root");
+    std::os::unix::fs::symlink(outside.join("secret.toml"), inside.join("link.toml")).unwrap();
+    // A trajectory whose header names a cell outside the root.
+    let header = "---   TRAJETORIA   ---\n=====\nnome da trajetoria      : evil\ntrajetoria precedente   : NULO____\n\
+        correcao posicionamento : NULO____\nmodulo de atuacao       : manutec-r3\npainel                  : NULO____\n\
+        arquivo obstaculos      : ../outside/secret.toml\nnome da ferramenta      : NULO____\nbase movel              : NULO____\n\
+        ---   PONTOS   )   ---\n=====\nR1      R2      R3      R4      R5      R6\n0.0 0.0 0.0 0.0 0.0 0.0\n";
+    std::fs::write(inside.join("evil.ref"), header).unwrap();
+    // A definition file whose COMPOSE names a child outside the root.
+    let compose = "-- grupo\nCOMPOSE\n-- POSICAO\n0\n0\n0\n-- ORIENTACAO\n0\n0\n0\n-- ARQUIVOS INTEGRANTES\n\
+        ../outside/x.def;\nnull;\nnull;\nnull;\nnull;\n";
+    std::fs::write(outside.join("x.def"), "SECRET-CONTENT\n").unwrap();
+    std::fs::write(inside.join("evil.def"), compose).unwrap();
+    let address = serve(&inside);
+    let id = new_session(address);
+    let secret = outside.join("secret.toml").display().to_string();
+    let attempts = [
+        ("/api/task/load", json!({"path": "../outside/secret.toml"})),
+        ("/api/task/load", json!({"path": secret})),
+        ("/api/task/load", json!({"path": "link.toml"})),
+        ("/api/task/load", json!({"path": "sub/../../outside/secret.toml"})),
+        ("/api/scene/open", json!({"path": "evil.def"})),
+        ("/api/scene/open", json!({"path": "../outside/x.def"})),
+        ("/api/task/save", json!({"path": "../outside/new.toml", "task": {}})),
+        (
+            "/api/interp",
+            json!({"via": "evil.ref", "output": "../outside/o.ref", "speed": 10, "filter": "none", "window": 1}),
+        ),
+    ];
+    for (path, body) in &attempts {
+        let answer = post(address, path, &body.to_string());
+        // A `.def` child outside the root is not even seen: "not found".
+        let refused = answer.status == 403 && answer.body.contains("outside the directory");
+        assert!(refused || answer.status == 404 && path.contains("scene"), "{path} {body}: {}", answer.body);
+        assert!(!answer.body.contains("SECRET"), "{}", answer.body);
+    }
+    for op in [json!({"op": "open", "path": "evil.ref"}), json!({"op": "save", "path": "../outside/s.ref"})] {
+        let answer = command(address, &id, op.clone());
+        assert_eq!(answer.status, 403, "{op}: {}", answer.body);
+        assert!(!answer.body.contains("SECRET"));
+    }
+    assert!(!outside.join("new.toml").exists() && !outside.join("o.ref").exists() && !outside.join("s.ref").exists());
+}
+
+#[test]
+fn opening_a_file_outside_the_root_at_start_is_refused() {
+    let dir = root();
+    let token = Token::random().unwrap();
+    let config = Config {
+        bind: "127.0.0.1:0".parse().unwrap(),
+        root: dir.path().join("root"),
+        open: vec![PathBuf::from("/etc/passwd")],
+        ..Config::new(token)
+    };
+    let e = Console::new(config).unwrap_err();
+    assert!(matches!(e, ConsoleError::File(_)), "{e:?}");
+    assert!(e.to_string().contains("outside the directory"), "{e}");
+}
+
+#[test]
+fn bad_input_is_answered_4xx_with_a_message_and_never_file_contents() {
+    let dir = root();
+    let inside = dir.path().join("root");
+    std::fs::write(inside.join("garbage.ref"), "SECRET-LINE one two three\nmore SECRET\n").unwrap();
+    std::fs::write(inside.join("broken.toml"), "robot = \"manutec-r3\"\nstart_deg = [0, 0\n[[segment]]\nSECRET = 1\n")
+        .unwrap();
+    let address = serve(&inside);
+    let id = new_session(address);
+    let cases = [
+        (format!("/api/s/{id}/command"), "{not json".to_string(), 400),
+        (format!("/api/s/{id}/command"), json!({"op": "fly"}).to_string(), 400),
+        (format!("/api/s/{id}/command"), json!({"op": "goto", "number": "two"}).to_string(), 400),
+        (format!("/api/s/{id}/command"), json!({"op": "goto", "number": 99999}).to_string(), 404),
+        (format!("/api/s/{id}/command"), json!({"op": "jog", "direction": 1.0, "extra": [1]}).to_string(), 200),
+        (format!("/api/s/{id}/command"), json!({"op": "open", "path": "garbage.ref"}).to_string(), 400),
+        (format!("/api/s/{id}/command"), json!({"op": "open", "path": "missing.ref"}).to_string(), 404),
+        (format!("/api/s/{id}/command"), json!({"op": "play", "speed_pps": -3}).to_string(), 400),
+        (format!("/api/s/{id}/command"), json!({"op": "set_value", "value": 1e300}).to_string(), 400),
+        ("/api/task/load".to_string(), json!({"path": "broken.toml"}).to_string(), 400),
+        ("/api/s/nosuchsession/command".to_string(), json!({"op": "next"}).to_string(), 404),
+        ("/api/sessions".to_string(), "x".repeat(100 << 10), 400),
+    ];
+    for (path, body, status) in &cases {
+        let answer = post(address, path, body);
+        assert_eq!(answer.status, *status, "{path} {}: {}", &body[..body.len().min(80)], answer.body);
+        if *status != 200 {
+            let message = answer.json()["message"].as_str().unwrap().to_string();
+            assert!(!message.is_empty());
+            assert!(!message.contains("SECRET"), "{message}");
+        }
+    }
+    let broken = post(address, "/api/task/load", &json!({"path": "broken.toml"}).to_string());
+    let message = broken.json()["message"].as_str().unwrap().to_string();
+    assert!(
+        message.starts_with("broken.toml:3"),
+        "a parse error names the file and line, relative to the root: {message}"
+    );
+    let unreachable = command(
+        address,
+        &id,
+        json!({"op": "set_jog", "jog": {"space": "cartesian", "axis": 0, "frame": "world",
+        "joint_step_deg": 1, "linear_step_mm": 10, "angular_step_deg": 1}}),
+    );
+    assert_eq!(unreachable.status, 200);
+    let far = command(address, &id, json!({"op": "set_value", "value": 5000.0}));
+    assert_eq!(far.status, 400);
+    assert!(far.json()["message"].as_str().unwrap().contains("cannot reach"), "{}", far.body);
+    // Garbage on the wire does not stop the server.
+    let mut raw = TcpStream::connect(address).unwrap();
+    raw.write_all(b"\x00\x01NOT HTTP AT ALL\r\n\r\n").unwrap();
+    drop(raw);
+    assert_eq!(get(address, "/api/info").status, 200, "the server still serves");
+}
+
+#[test]
+fn two_sessions_are_independent() {
+    let dir = root();
+    let address = serve(&dir.path().join("root"));
+    let (a, b) = (new_session(address), new_session(address));
+    assert_ne!(a, b);
+    let moved = command(address, &a, json!({"op": "goto", "number": 200})).json();
+    assert_eq!(moved["state"]["snapshot"]["point_index"], 200);
+    assert_eq!(command(address, &a, json!({"op": "delete"})).status, 200);
+    let other = command(address, &b, json!({"op": "stop"})).json();
+    assert_eq!(other["state"]["snapshot"]["point_index"], 1);
+    assert_eq!(other["state"]["snapshot"]["point_count"], 813);
+    assert_eq!(command(address, &a, json!({"op": "stop"})).json()["state"]["snapshot"]["point_count"], 812);
+    // Saving writes inside the root; the download is the same text.
+    let saved = command(address, &a, json!({"op": "save", "path": "a.ref"})).json();
+    assert_eq!(saved["saved"], "a.ref");
+    let file = std::fs::read_to_string(dir.path().join("root/a.ref")).unwrap();
+    let download = get(address, &format!("/api/s/{a}/download?name=a.ref"));
+    assert_eq!(download.status, 200);
+    assert_eq!(download.body.len(), file.len(), "{}", &download.headers);
+    assert!(download.body == file, "the download is the saved file");
+    assert!(file.contains("examples/cells/simulation3.toml"), "the header names the demo's cell");
+}
