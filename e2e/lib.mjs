@@ -27,6 +27,8 @@ export function startConsole(args = [], root = scratchRoot()) {
     const child = spawn(BINARY, ['serve', '--bind', '127.0.0.1:0', '--root', root, ...args], {
       stdio: ['ignore', 'pipe', 'pipe'],
     });
+    // However this process ends, the console it started ends with it.
+    process.on('exit', () => child.kill('SIGTERM'));
     let out = '';
     let err = '';
     const timer = setTimeout(() => reject(new Error(`no address printed in 30 s: ${err}`)), 30_000);

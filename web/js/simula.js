@@ -82,6 +82,16 @@ function applyState(message) {
     page.framed = true;
     viewer.frame();
   }
+  // The text and the plots' cursors follow once a frame, however many states came in it.
+  if (!page.showing) {
+    page.showing = true;
+    requestAnimationFrame(showState);
+  }
+}
+
+function showState() {
+  page.showing = false;
+  const s = page.snapshot;
   $('point-index').textContent = s.point_index ?? '–';
   $('point-count').textContent = s.point_count;
   $('joints').textContent = s.joints_deg.map((v) => fmt(v, 2)).join(' ');
@@ -95,7 +105,7 @@ function applyState(message) {
   $('file-dirty').textContent = s.dirty ? '● alterada' : '';
   $('undo').disabled = !s.can_undo;
   $('redo').disabled = !s.can_redo;
-  $('play').classList.toggle('on', message.playback.playing);
+  $('play').classList.toggle('on', page.playback.playing);
   s.joints_deg.forEach((v, i) => {
     const cell = $(`q${i}`);
     if (!cell) return;

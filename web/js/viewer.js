@@ -65,11 +65,21 @@ function solid(part, colour) {
   return mesh;
 }
 
+/// True when WebGL runs on the CPU (SwiftShader, llvmpipe): multisampling there costs more
+/// than it is worth.
+function softwareRendering() {
+  const gl = document.createElement('canvas').getContext('webgl2');
+  const info = gl && gl.getExtension('WEBGL_debug_renderer_info');
+  const renderer = info ? String(gl.getParameter(info.UNMASKED_RENDERER_WEBGL)) : '';
+  gl?.getExtension('WEBGL_lose_context')?.loseContext();
+  return /swiftshader|llvmpipe|software/i.test(renderer);
+}
+
 export class Viewer {
   constructor(container) {
     this.container = container;
     this.canvas = container.querySelector('canvas');
-    this.renderer = new THREE.WebGLRenderer({ canvas: this.canvas, antialias: true });
+    this.renderer = new THREE.WebGLRenderer({ canvas: this.canvas, antialias: !softwareRendering() });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
     this.renderer.setClearColor(0xf4f4f0);
     this.scene = new THREE.Scene();
@@ -154,6 +164,7 @@ export class Viewer {
       this.tcp.matrix.fromArray(tcpPose);
       this.tcp.visible = true;
     }
+    this.posed = true;
     this.draw();
   }
 
@@ -343,6 +354,8 @@ export class Viewer {
       }
       renderer.render(this.scene, view.camera);
     }
+    // When the robot was first drawn, ms from the page's start (the load benchmark reads it).
+    if (this.posed && this.drawnAt === undefined) this.drawnAt = performance.now();
   }
 }
 

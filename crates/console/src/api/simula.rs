@@ -276,12 +276,14 @@ pub async fn socket(
     headers: HeaderMap,
     upgrade: WebSocketUpgrade,
 ) -> Result<Response, ApiError> {
-    let same_origin = match (headers.get(header::ORIGIN), headers.get(header::HOST)) {
-        (Some(origin), Some(host)) => {
-            origin.to_str().ok().and_then(|o| o.split_once("://")).is_some_and(|(_, o)| host.to_str().ok() == Some(o))
-        }
-        (None, _) => true,
-        (Some(_), None) => false,
+    // The page's own origin: its host is the one asked for (or, behind a proxy, the one the
+    // proxy was asked for).
+    let origin_host = headers.get(header::ORIGIN).map(|o| o.to_str().ok().and_then(|o| o.split_once("://")));
+    let hosts = [headers.get(header::HOST), headers.get("x-forwarded-host")];
+    let same_origin = match origin_host {
+        None => true,
+        Some(None) => false,
+        Some(Some((_, host))) => hosts.iter().flatten().any(|h| h.to_str().ok() == Some(host)),
     };
     if !same_origin {
         return Err(app.fail(ConsoleError::CrossOrigin));
