@@ -85,6 +85,13 @@ const scenarios = {
     await shoot(page, 'collision-200');
     await goto(page, 1);
     await until(() => text(page, 'collision'), (t) => /free/.test(t), 'point 1 is free');
+    // The whole trajectory: Table 8.5's self-collision interval, and a click jumps to it.
+    await page.click('#check-all');
+    const interval = page.locator('#intervals a', { hasText: 'robot/robot 183–285' });
+    await interval.waitFor({ timeout: 15_000 });
+    await interval.click();
+    await until(() => number(page, 'point-index'), (i) => i === 183, 'the interval jumped to its first point');
+    assert.match(await text(page, 'collision'), /collision/);
   },
 
   async 'jogging a joint and a Cartesian axis moves the arm'(context, server) {

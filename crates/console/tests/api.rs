@@ -341,3 +341,50 @@ fn two_sessions_are_independent() {
     assert!(download.body == file, "the download is the saved file");
     assert!(file.contains("examples/cells/simulation3.toml"), "the header names the demo's cell");
 }
+
+#[test]
+fn interpolating_and_joining_write_inside_the_root() {
+    let dir = root();
+    let address = serve(&dir.path().join("root"));
+    let id = new_session(address);
+    assert_eq!(command(address, &id, json!({"op": "save", "path": "pin.ref"})).status, 200);
+    let via = json!({"via": "pin.ref", "output": "coarse.ref", "speed": 10, "step_deg": 5.0, "filter": "triangular", "window": 3});
+    let made = post(address, "/api/interp", &via.to_string());
+    assert_eq!(made.status, 200, "{}", made.body);
+    let points = made.json()["points"].as_u64().unwrap();
+    assert!(points > 100, "{points}");
+    let joined =
+        post(address, "/api/join", &json!({"parts": ["pin.ref", "coarse.ref"], "output": "both.ref"}).to_string());
+    assert_eq!(joined.json()["points"].as_u64().unwrap(), 813 + points);
+    assert!(dir.path().join("root/both.ref").is_file());
+    let clash = post(address, "/api/join", &json!({"parts": ["pin.ref"], "output": "pin.ref"}).to_string());
+    assert_eq!(clash.status, 403, "an output may not overwrite an input: {}", clash.body);
+}
+
+#[test]
+fn the_oldest_idle_session_makes_room_for_a_new_one() {
+    let dir = root();
+    let token = Token::random().unwrap();
+    let config = Config {
+        bind: "127.0.0.1:0".parse().unwrap(),
+        root: dir.path().join("root"),
+        limits: ServerLimits { max_sessions: 2, ..ServerLimits::default() },
+        ..Config::new(token.clone())
+    };
+    let console = Console::new(config).unwrap();
+    let address = console.address();
+    std::thread::spawn(move || {
+        let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
+        runtime.block_on(console.run()).unwrap();
+    });
+    let auth = format!("Authorization: Bearer {}", token.as_str());
+    let create = || {
+        let answer = request(address, "POST", "/api/sessions", &auth, Some("{}"));
+        answer.json()["id"].as_str().unwrap().to_string()
+    };
+    let ids = [create(), create(), create()];
+    let next = |id: &str| request(address, "POST", &format!("/api/s/{id}/command"), &auth, Some(r#"{"op":"next"}"#));
+    assert_eq!(next(&ids[0]).status, 404, "the first, idle longest, was dropped");
+    assert_eq!(next(&ids[1]).status, 200);
+    assert_eq!(next(&ids[2]).status, 200);
+}
