@@ -189,7 +189,10 @@ const scenarios = {
     const page = await open(context, server, 'obstaculo.html', '&open=examples/cells/thesis/PAINEL31.DEF');
     const world = (k, i) => page.getByTestId(`world-${k}-${i}`).innerText();
     await until(() => world(1, 0), (x) => x === '700.00', 'Cilindro Superior at x = 700 in the world');
-    await page.locator('input[data-k="1"][data-local="2"]').fill('900');
+    // Typed key by key, slower than the page sends edits: the field keeps its focus.
+    const z = page.locator('input[data-k="1"][data-local="2"]');
+    await z.fill('');
+    await z.pressSequentially('900', { delay: 200 });
     await until(() => world(1, 0), (x) => x === '800.00', 'moved 100 mm along its file z, which is the world x');
     await shoot(page, 'obstaculo');
     await page.click('#save');

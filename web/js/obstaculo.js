@@ -18,51 +18,80 @@ const viewer = new Viewer($('views'));
 const page = { view: null, primitives: [], arrows: 'pan' };
 window.trajeto = { viewer, page };
 
-/// Every primitive of the cell, depth first in file order (the order of the server's parts),
-/// with the array that holds it; and every group, for adding to.
+/// The cell's tree, depth first in file order (the order of the server's parts): each node
+/// with its depth, and for a primitive its index among the primitives.
 function walk(cell) {
+  const nodes = [];
   const primitives = [];
   const groups = [];
-  const visit = (object, holder, index, path) => {
+  const visit = (object, holder, index, path, depth) => {
     const name = path ? `${path}/${object.name}` : object.name;
-    if (object.kind.primitive) primitives.push({ object, holder, index, name });
-    else {
-      groups.push({ object, name });
-      object.kind.group.forEach((child, i) => visit(child, object.kind.group, i, name));
+    const node = { object, holder, index, name, depth };
+    nodes.push(node);
+    if (object.kind.primitive) {
+      node.k = primitives.length;
+      primitives.push(node);
+    } else {
+      groups.push(node);
+      object.kind.group.forEach((child, i) => visit(child, object.kind.group, i, name, depth + 1));
     }
   };
-  cell.objects.forEach((o, i) => visit(o.object, null, i, ''));
-  return { primitives, groups };
+  cell.objects.forEach((o, i) => visit(o.object, null, i, '', 0));
+  return { nodes, primitives, groups };
 }
+
+const localInputs = (object, attribute) =>
+  [...object.placement.xyz_mm, ...object.placement.rpy_deg]
+    .map((v, i) => `<td><input ${attribute} data-local="${i}" type="number" step="any" value="${v}"></td>`)
+    .join('');
 
 function show(view) {
   page.view = view;
-  const { primitives, groups } = walk(view.cell);
+  const { nodes, primitives, groups } = walk(view.cell);
   page.primitives = primitives;
+  page.groups = groups;
   $('path').value = view.path;
-  $('summary').textContent = `${view.path}: ${primitives.length} primitivas${view.cell.robot ? `, robô ${view.cell.robot}` : ''}`;
+  $('summary').textContent = `${view.path}: ${primitives.length} primitivas em ${groups.length} grupos${view.cell.robot ? `, robô ${view.cell.robot}` : ''}`;
   viewer.setScene(view.scene);
   viewer.setPoses(view.scene.moving_poses);
   if (!page.framed) {
     page.framed = true;
     viewer.frame();
   }
-  $('parts').tBodies[0].innerHTML = view.environment.parts
-    .map((part, k) => {
-      const prim = primitives[k];
-      const shape = prim?.object.kind.primitive;
-      const kind = shape ? Object.keys(shape)[0] : part.kind;
-      const local = [...prim.object.placement.xyz_mm, ...prim.object.placement.rpy_deg];
-      const dims = DIMS[kind].map((d) => `<input data-k="${k}" data-dim="${d}" type="number" step="any" value="${shape[kind][d]}" title="${d}">`).join('');
+  // The same tree again (an edited number): only the world poses change, and the field being
+  // typed in keeps its focus.
+  const key = nodes.map((node) => `${node.depth}:${node.name}`).join('|');
+  page.nodes = nodes;
+  if (key === page.key) {
+    view.environment.parts.forEach((part, k) => {
+      [...part.world.xyz_mm, ...part.world.rpy_deg].forEach((v, i) => {
+        const cell = document.querySelector(`[data-testid="world-${k}-${i}"]`);
+        if (cell) cell.textContent = fmt(Number(v), 2);
+      });
+    });
+    return;
+  }
+  page.key = key;
+  const indent = (depth) => `padding-left: ${4 + depth * 12}px`;
+  $('parts').tBodies[0].innerHTML = nodes
+    .map((node, n) => {
+      const object = node.object;
+      if (!object.kind.primitive) {
+        return `<tr><td class="name" colspan="2" style="${indent(node.depth)}">▾ <b>${escape(object.name)}</b> <span class="kind">grupo</span></td><td colspan="7"></td></tr>
+          <tr><td class="name" style="${indent(node.depth)}">arquivo</td><td></td>${localInputs(object, `data-n="${n}"`)}<td></td></tr>`;
+      }
+      const part = view.environment.parts[node.k];
+      const shape = object.kind.primitive;
+      const kind = Object.keys(shape)[0];
+      const dims = DIMS[kind].map((d) => `<input data-k="${node.k}" data-dim="${d}" type="number" step="any" value="${shape[kind][d]}" title="${d}">`).join('');
       const world = [...part.world.xyz_mm, ...part.world.rpy_deg].map((v) => fmt(Number(v), 2));
-      return `<tr><td class="name" colspan="2"><b>${escape(part.path)}</b> <span class="kind">${kind} · ${escape(part.file)}</span></td>
-          <td colspan="6" class="name">${dims}</td><td><button data-remove="${k}" title="remover">×</button></td></tr>
-        <tr><td class="name">arquivo</td><td></td>${local.map((v, i) => `<td><input data-k="${k}" data-local="${i}" type="number" step="any" value="${v}"></td>`).join('')}<td></td></tr>
-        <tr><td class="name">mundo</td><td></td>${world.map((v, i) => `<td data-testid="world-${k}-${i}">${v}</td>`).join('')}<td></td></tr>`;
+      return `<tr><td class="name" colspan="2" style="${indent(node.depth)}"><b>${escape(object.name)}</b> <span class="kind">${kind} · ${escape(part.file)}</span></td>
+          <td colspan="6" class="name">${dims}</td><td><button data-remove="${node.k}" title="remover">×</button></td></tr>
+        <tr><td class="name" style="${indent(node.depth)}">arquivo</td><td></td>${localInputs(object, `data-k="${node.k}"`)}<td></td></tr>
+        <tr><td class="name" style="${indent(node.depth)}">mundo</td><td></td>${world.map((v, i) => `<td data-testid="world-${node.k}-${i}">${v}</td>`).join('')}<td></td></tr>`;
     })
     .join('');
   $('add-parent').innerHTML = ['(nova no topo)', ...groups.map((g) => g.name)].map((n, i) => `<option value="${i - 1}">${escape(n)}</option>`).join('');
-  page.groups = groups;
   $('status').textContent = `${view.path} · ${primitives.length} primitivas`;
 }
 
@@ -79,16 +108,16 @@ function update() {
 }
 
 $('parts').addEventListener('input', (e) => {
-  const k = e.target.dataset.k;
-  if (k === undefined || e.target.value === '' || !Number.isFinite(Number(e.target.value))) return;
-  const prim = page.primitives[Number(k)];
+  const { k, n } = e.target.dataset;
+  if ((k === undefined && n === undefined) || e.target.value === '' || !Number.isFinite(Number(e.target.value))) return;
+  const object = n !== undefined ? page.nodes[Number(n)].object : page.primitives[Number(k)].object;
   const value = Number(e.target.value);
   if (e.target.dataset.local !== undefined) {
     const i = Number(e.target.dataset.local);
-    if (i < 3) prim.object.placement.xyz_mm[i] = value;
-    else prim.object.placement.rpy_deg[i - 3] = value;
+    if (i < 3) object.placement.xyz_mm[i] = value;
+    else object.placement.rpy_deg[i - 3] = value;
   } else {
-    const shape = prim.object.kind.primitive;
+    const shape = object.kind.primitive;
     shape[Object.keys(shape)[0]][e.target.dataset.dim] = value;
   }
   update();
