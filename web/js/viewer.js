@@ -287,7 +287,7 @@ export class Viewer {
       const view = this.views[name];
       Object.assign(view, { zoom: 1, pan: [0, 0], yaw: 0, pitch: 0 });
       if (name === '3d') {
-        const d = this.size * 0.9;
+        const d = this.size * 1.1;
         view.camera.position.copy(this.centre).add(new THREE.Vector3(d * 0.9, -d * 1.2, d * 0.6));
         this.controls.target.copy(this.centre);
         this.controls.update();
