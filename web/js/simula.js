@@ -44,6 +44,7 @@ function onScene({ scene }) {
     (t) => `<label><input type="checkbox" value="${t}" ${scene.check.tests.includes(t) ? 'checked' : ''}>${t}</label>`,
   ).join(' ');
   $('safety').value = scene.check.safety_mm;
+  $('tool-offset').querySelectorAll('input').forEach((input, i) => (input.value = scene.flange_to_tcp[i]));
   $('engine').value = scene.check.engine;
   $('joint-table').tBodies[0].innerHTML = scene.joint_names
     .map((n, i) => `<tr><td class="name">${n}</td><td id="q${i}"></td><td>${fmt(scene.limits_deg[i][0], 1)}</td><td>${fmt(scene.limits_deg[i][1], 1)}</td></tr>`)
@@ -194,7 +195,8 @@ $('previous').onclick = () => act('previous');
 $('play').onclick = () => act('play', { speed_pps: Number($('speed').value) });
 $('stop').onclick = () => act('stop');
 for (const op of ['insert', 'delete', 'store', 'undo', 'redo', 'clear']) $(op).onclick = () => act(op);
-$('open').onclick = () => act('open', { path: $('open-path').value });
+$('open').onclick = () => act('open', { path: $('open-path').value, cell: $('open-cell').value || null });
+$('speed').addEventListener('change', () => page.playback?.playing && act('play', { speed_pps: Number($('speed').value) }));
 
 async function save(path) {
   try {
@@ -215,7 +217,9 @@ $('download').addEventListener('click', () => {
 });
 
 get('/api/files').then((files) => {
-  $('ref-files').innerHTML = files.filter((f) => f.kind === 'trajectory').map((f) => `<option value="${f.path}">`).join('');
+  const options = (kind) => files.filter((f) => f.kind === kind).map((f) => `<option value="${f.path}">`).join('');
+  $('ref-files').innerHTML = options('trajectory');
+  $('cell-files').innerHTML = options('cell');
 });
 
 // --- Tool model and collisions ----------------------------------------------------------

@@ -75,8 +75,10 @@ impl Shared {
             let path = files.resolve_path(file)?;
             let kind = kind_of(files.source.as_ref(), &path);
             match kind {
-                FileKind::Trajectory if first_trajectory.is_none() => first_trajectory = Some(files.open_ref(&path)?),
-                FileKind::Trajectory => drop(files.open_ref(&path)?),
+                FileKind::Trajectory if first_trajectory.is_none() => {
+                    first_trajectory = Some(files.open_ref(&path, None)?)
+                }
+                FileKind::Trajectory => drop(files.open_ref(&path, None)?),
                 FileKind::Task => drop(trajeto_plan::Task::load_from(files.source.as_ref(), &path)?),
                 FileKind::Cell | FileKind::Definition => drop(Project::open_scene(files.source.as_ref(), &path)?),
                 FileKind::Trace | FileKind::Other => {
@@ -150,10 +152,13 @@ impl Files {
         &self.source
     }
 
-    /// The trajectory at `path` (inside the root) with the cell its header names, or the
-    /// console's `--cell`.
-    pub fn open_ref(&self, path: &Path) -> Result<Session, ConsoleError> {
-        let cell = self.config.cell.as_deref().map(|c| self.resolve_path(c)).transpose()?;
+    /// The trajectory at `path` (inside the root) in `cell`, or the console's `--cell`, or
+    /// the cell its header names.
+    pub fn open_ref(&self, path: &Path, cell: Option<&Path>) -> Result<Session, ConsoleError> {
+        let cell = match cell {
+            Some(c) => Some(c.to_path_buf()),
+            None => self.config.cell.as_deref().map(|c| self.resolve_path(c)).transpose()?,
+        };
         let given = Given { robot: self.config.robot.as_deref(), cell: cell.as_deref(), needs_cell: true };
         Ok(Session::open(self.source.clone(), path, given)?)
     }

@@ -42,6 +42,8 @@ pub struct SceneModel {
     pub statics: Vec<PartModel>,
     /// The cell file, if the cell came from one.
     pub cell_file: Option<PathBuf>,
+    /// The tool model: flange to tool centre point, `[x, y, z, ψ, θ, φ]` (mm, deg).
+    pub flange_to_tcp: [f64; 6],
     pub check: CheckOptions,
 }
 
@@ -67,6 +69,7 @@ impl SceneModel {
                 })
                 .collect(),
             cell_file: project.cell_file().cloned(),
+            flange_to_tcp: project.cell().mounting.tool.to_array(),
             check: check.clone(),
         }
     }

@@ -38,7 +38,7 @@ pub async fn create(State(app): State<App>, Body(request): Body<NewSession>) -> 
     let shared = app.clone();
     let id = blocking(&app, move || {
         let session = match request.open {
-            Some(path) => shared.open_ref(&shared.resolve(&path)?)?,
+            Some(path) => shared.open_ref(&shared.resolve(&path)?, None)?,
             None => shared.fresh_session(),
         };
         Ok(shared.new_tab(session)?.id().to_string())
@@ -102,9 +102,11 @@ pub enum Command {
         #[serde(default)]
         overwrite: bool,
     },
-    /// Open another trajectory in this tab.
+    /// Open another trajectory in this tab, in the cell its header names or in `cell`.
     Open {
         path: String,
+        #[serde(default)]
+        cell: Option<String>,
     },
     /// An empty trajectory in the same cell.
     Clear,
@@ -229,8 +231,9 @@ fn apply(
             let saved = session.save(target.as_deref(), overwrite)?;
             return Ok((Changes::STATE, Some(app.shown(&saved))));
         }
-        Command::Open { path } => {
-            *session = app.open_ref(&app.resolve(&path)?)?;
+        Command::Open { path, cell } => {
+            let cell = cell.filter(|c| !c.trim().is_empty()).map(|c| app.resolve(&c)).transpose()?;
+            *session = app.open_ref(&app.resolve(&path)?, cell.as_deref())?;
             Changes::ALL
         }
         Command::Clear => {
