@@ -60,6 +60,18 @@ const scenarios = {
     assert.match(await text(page, 'collision'), /free/);
     assert.deepEqual(page.errors, []);
     await shoot(page, 'demo');
+    // Table VII.1: F2 shows face and plan (and the 3D view in the free cell), F1 all three.
+    await page.keyboard.press('F2');
+    assert.ok(await page.getByTestId('view-front').isVisible());
+    assert.ok(await page.getByTestId('view-plan').isVisible());
+    assert.ok(!(await page.getByTestId('view-left').isVisible()));
+    await page.keyboard.press('PageUp');
+    assert.match(await page.locator('#layout').innerText(), /F2 · vista plan/);
+    await page.keyboard.press('+');
+    await page.keyboard.press('ArrowLeft');
+    await shoot(page, 'layout-f2');
+    await page.keyboard.press('F1');
+    assert.ok(await page.getByTestId('view-left').isVisible());
   },
 
   async 'playing the trajectory advances the point index, Esc stops it'(context, server) {
@@ -76,6 +88,10 @@ const scenarios = {
     await until(() => number(page, 'point-index'), (i) => i === stopped + 1, 'X steps forward');
     await page.keyboard.press('z');
     await until(() => number(page, 'point-index'), (i) => i === stopped, 'Z steps back');
+    await page.check('input[name=mode][value=manual]');
+    await page.locator('body').click({ position: { x: 5, y: 790 } });
+    await page.keyboard.press(' ');
+    await until(() => number(page, 'point-index'), (i) => i === stopped + 1, 'space steps in manual mode');
   },
 
   async 'a colliding point of Simulation 3 shows collision, a free one free'(context, server) {

@@ -17,7 +17,8 @@ const COLLIDING = 0xe02020;
 const PATH = 0xd040d0;
 
 // Table VII.1: where each orthographic view sits in the 2×2 grid (row, column); the cell the
-// thesis leaves free (top right in all seven) holds the 3D view.
+// thesis leaves free in all seven (top right) holds the 3D view, and the layouts of two views
+// leave the bottom left empty, as the thesis's do.
 export const LAYOUTS = {
   1: { plan: [1, 1], front: [2, 1], left: [2, 2] },
   2: { front: [1, 1], plan: [2, 2] },
@@ -200,13 +201,6 @@ export class Viewer {
       const place = places[name];
       view.element.hidden = !place;
       if (place) view.element.style.gridArea = `${place[0]} / ${place[1]}`;
-    }
-    const empty = this.container.querySelector('.view-empty');
-    if (empty) {
-      empty.hidden = n === 1;
-      empty.style.gridArea = '2 / 1';
-      const names = { plan: 'planta', front: 'face', left: 'esquerda' };
-      empty.textContent = `F${n}: ${Object.keys(LAYOUTS[n]).map((v) => names[v]).join(' e ')}`;
     }
     if (!places[this.active]) this.activate(Object.keys(LAYOUTS[n])[0]);
     this.resize();
