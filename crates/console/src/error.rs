@@ -156,14 +156,6 @@ impl ApiError {
             message: "this console needs its token: open the address it printed at start".into(),
         }
     }
-
-    pub fn status(&self) -> StatusCode {
-        self.status
-    }
-
-    pub fn message(&self) -> &str {
-        &self.message
-    }
 }
 
 impl IntoResponse for ApiError {

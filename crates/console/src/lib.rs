@@ -32,7 +32,7 @@ use axum::routing::{get, post};
 
 pub use auth::Token;
 pub use config::{Config, ServerLimits};
-pub use error::{ApiError, ConsoleError};
+pub use error::ConsoleError;
 pub use files::FileKind;
 pub use tabs::MAX_SPEED_PPS;
 

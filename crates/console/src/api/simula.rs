@@ -134,15 +134,15 @@ pub async fn command(
     match command {
         Command::Play { speed_pps } => {
             tab.play(&app, speed_pps).map_err(|e| app.fail(e))?;
-            return answer(&app, &tab, None);
+            return state_now(&app, &tab);
         }
         Command::Stop => {
             tab.stop_playback();
-            return answer(&app, &tab, None);
+            return state_now(&app, &tab);
         }
         Command::Cancel => {
             tab.cancel_job();
-            return answer(&app, &tab, None);
+            return state_now(&app, &tab);
         }
         _ => {}
     }
@@ -158,10 +158,11 @@ pub async fn command(
     Ok(Json(answer))
 }
 
-fn answer(app: &App, tab: &Arc<Tab>, saved: Option<String>) -> Result<Json<Answer>, ApiError> {
+/// The tab's state as the answer, after a command that did not touch the session.
+fn state_now(app: &App, tab: &Arc<Tab>) -> Result<Json<Answer>, ApiError> {
     let session = tab.session();
     let state = tab.publish(app, &session, Changes::STATE);
-    Ok(Json(Answer { state: raw(&state).map_err(|e| app.fail(e))?, saved }))
+    Ok(Json(Answer { state: raw(&state).map_err(|e| app.fail(e))?, saved: None }))
 }
 
 /// Carries out `command` on `session`: what it changed, and where it saved.
