@@ -69,9 +69,16 @@ const scenarios = {
     assert.match(await page.locator('#layout').innerText(), /F2 · vista plan/);
     await page.keyboard.press('+');
     await page.keyboard.press('ArrowLeft');
+    for (const mode of ['n', 'h', 'j']) {
+      await page.keyboard.press(mode);
+      await page.keyboard.press('ArrowRight');
+      await page.keyboard.press('ArrowUp');
+    }
     await shoot(page, 'layout-f2');
+    await page.keyboard.press('p');
     await page.keyboard.press('F1');
     assert.ok(await page.getByTestId('view-left').isVisible());
+    assert.deepEqual(page.errors, []);
   },
 
   async 'playing the trajectory advances the point index, Esc stops it'(context, server) {

@@ -105,7 +105,7 @@ export class Viewer {
     this.views = {};
     for (const element of container.querySelectorAll('.view')) {
       const name = element.dataset.view;
-      this.views[name] = { name, element, zoom: 1, pan: [0, 0], yaw: 0, pitch: 0 };
+      this.views[name] = { name, element, zoom: 1, pan: [0, 0], turn: new THREE.Quaternion() };
       element.addEventListener('pointerdown', () => this.activate(name));
     }
     const perspective = new THREE.PerspectiveCamera(40, 1, 10, 50000);
@@ -256,20 +256,25 @@ export class Viewer {
     }
   }
 
-  /// Turns the active view about the world's z (`yaw`) and its own horizontal (`pitch`), deg.
-  rotate(yaw, pitch) {
+  /// The active view's screen-right direction in the world.
+  right() {
     const view = this.views[this.active];
+    if (view.name === '3d') return new THREE.Vector3().setFromMatrixColumn(view.camera.matrix, 0);
+    const { dir, up } = ORTHO[view.name];
+    return dir.clone().cross(up).applyQuaternion(view.turn).normalize();
+  }
+
+  /// Turns the active view's scene by `deg` about `axis` (a world direction).
+  rotate(axis, deg) {
+    const view = this.views[this.active];
+    const turn = new THREE.Quaternion().setFromAxisAngle(axis.clone().normalize(), THREE.MathUtils.degToRad(deg));
     if (view.name === '3d') {
       const camera = view.camera;
-      const offset = camera.position.clone().sub(this.controls.target);
-      offset.applyAxisAngle(new THREE.Vector3(0, 0, 1), THREE.MathUtils.degToRad(yaw));
-      const right = new THREE.Vector3().setFromMatrixColumn(camera.matrix, 0);
-      offset.applyAxisAngle(right, THREE.MathUtils.degToRad(pitch));
+      const offset = camera.position.clone().sub(this.controls.target).applyQuaternion(turn);
       camera.position.copy(this.controls.target).add(offset);
       this.controls.update();
     } else {
-      view.yaw += yaw;
-      view.pitch += pitch;
+      view.turn.premultiply(turn);
       this.draw();
     }
   }
@@ -279,7 +284,7 @@ export class Viewer {
     const names = all ? Object.keys(this.views) : [this.active];
     for (const name of names) {
       const view = this.views[name];
-      Object.assign(view, { zoom: 1, pan: [0, 0], yaw: 0, pitch: 0 });
+      Object.assign(view, { zoom: 1, pan: [0, 0], turn: new THREE.Quaternion() });
       if (name === '3d') {
         const d = this.size * 1.1;
         view.camera.position.copy(this.centre).add(new THREE.Vector3(d * 0.9, -d * 1.2, d * 0.6));
@@ -310,13 +315,9 @@ export class Viewer {
 
   placeOrtho(view, aspect) {
     const { dir, up } = ORTHO[view.name];
-    const turn = new THREE.Quaternion().setFromAxisAngle(new THREE.Vector3(0, 0, 1), THREE.MathUtils.degToRad(view.yaw));
-    const direction = dir.clone().applyQuaternion(turn);
-    const screenUp = up.clone().applyQuaternion(turn);
+    const direction = dir.clone().applyQuaternion(view.turn);
+    const screenUp = up.clone().applyQuaternion(view.turn);
     const right = direction.clone().cross(screenUp).normalize();
-    const tilt = new THREE.Quaternion().setFromAxisAngle(right, THREE.MathUtils.degToRad(view.pitch));
-    direction.applyQuaternion(tilt);
-    screenUp.applyQuaternion(tilt);
     const target = this.centre.clone().addScaledVector(right, view.pan[0]).addScaledVector(screenUp, view.pan[1]);
     const camera = view.camera;
     camera.position.copy(target).addScaledVector(direction, -this.size * 2);
@@ -353,12 +354,19 @@ export class Viewer {
   }
 }
 
-/// The F1–F7, PageUp/PageDown, +/−, arrows, B/N and P keys of Tables VII.1, VII.3, VII.5 and
-/// VII.6 on `viewer`; returns true when the key was one of them.
+/// The F1–F7, PageUp/PageDown, +/−, arrows, B/N/H/J and P keys of Tables VII.1, VII.3, VII.5
+/// and VII.6 on `viewer`; returns true when the key was one of them. The arrows pan (B), turn
+/// the point of view (N), or turn the scene about Z (H) or Y (J) with ←→ and about X with ↑↓.
 export function viewKeys(viewer, event, state) {
   const fn = /^F([1-7])$/.exec(event.key);
   if (fn) {
     viewer.setLayout(Number(fn[1]));
+    return true;
+  }
+  const modes = { b: 'pan', n: 'rotate', h: 'z', j: 'y' };
+  const mode = modes[event.key.toLowerCase()];
+  if (mode) {
+    state.arrows = mode;
     return true;
   }
   switch (event.key) {
@@ -375,14 +383,6 @@ export function viewKeys(viewer, event, state) {
     case '-':
       viewer.zoom(0.8);
       return true;
-    case 'b':
-    case 'B':
-      state.arrows = 'pan';
-      return true;
-    case 'n':
-    case 'N':
-      state.arrows = 'rotate';
-      return true;
     case 'p':
     case 'P':
       viewer.reset(false);
@@ -391,7 +391,20 @@ export function viewKeys(viewer, event, state) {
   const arrows = { ArrowLeft: [-1, 0], ArrowRight: [1, 0], ArrowUp: [0, 1], ArrowDown: [0, -1] };
   const move = arrows[event.key];
   if (!move) return false;
-  if (state.arrows === 'rotate') viewer.rotate(move[0] * 10, move[1] * 10);
-  else viewer.pan(move[0] * 0.1, move[1] * 0.1);
+  const axes = { x: new THREE.Vector3(1, 0, 0), y: new THREE.Vector3(0, 1, 0), z: new THREE.Vector3(0, 0, 1) };
+  const [h, v] = move;
+  switch (state.arrows) {
+    case 'rotate':
+      if (h) viewer.rotate(axes.z, h * 10);
+      else viewer.rotate(viewer.right(), v * 10);
+      break;
+    case 'z':
+    case 'y':
+      if (h) viewer.rotate(axes[state.arrows], h * 10);
+      else viewer.rotate(axes.x, v * 10);
+      break;
+    default:
+      viewer.pan(h * 0.1, v * 0.1);
+  }
   return true;
 }
