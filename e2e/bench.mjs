@@ -5,6 +5,8 @@
 //   node e2e/bench.mjs jog             key press to the jogged pose drawn, 200 presses
 //   node e2e/bench.mjs api             the jog command's HTTP round trip alone, 500 commands
 //   node e2e/bench.mjs playback        a 10 000-point trajectory played, frame times
+//   node e2e/bench.mjs still           frames/s redrawing a still scene: F1, the 3D view alone,
+//                                      F1 at half resolution (what the renderer alone costs)
 //   node --experimental-websocket e2e/bench.mjs tabs MINUTES
 //                                      20 sessions playing at once: update rate, server RSS
 //
@@ -42,16 +44,20 @@ function longTrajectory(root, points = 10_000) {
 async function load() {
   const server = await startConsole();
   const times = [];
+  const ready = [];
   for (let run = 0; run < 7; run++) {
     const context = await launch();
     const page = await open(context, server, 'simula.html');
     const drawn = await until(() => page.evaluate(() => window.trajeto?.viewer?.drawnAt), (t) => t !== undefined, 'the robot drawn', 30_000);
     const start = await page.evaluate(() => performance.timeOrigin);
+    const session = await page.evaluate(() => performance.getEntriesByType('resource').find((e) => e.name.endsWith('/api/sessions')).responseEnd);
+    ready.push(session);
     times.push(drawn);
     if (run === 0) console.log(`(first run, cold: ${drawn.toFixed(0)} ms; time origin ${new Date(start).toISOString()})`);
     await context.close();
   }
   stopConsole(server);
+  console.log(`modules loaded and the session made: ${summary(ready)}`);
   console.log(`first load to the robot drawn: ${summary(times)}`);
 }
 
@@ -139,6 +145,39 @@ async function playback() {
   console.log(`  render time per frame (4 views) ${summary(result.costs)}`);
 }
 
+async function still() {
+  const server = await startConsole();
+  const context = await launch();
+  const page = await open(context, server, 'simula.html');
+  await until(() => page.evaluate(() => window.trajeto?.viewer?.drawnAt), (t) => t !== undefined, 'loaded');
+  const variants = [
+    ['F1, four views', 'viewer.setLayout(1)'],
+    ['the 3D view alone', "for (const v of ['plan', 'front', 'left']) viewer.views[v].element.hidden = true"],
+    ['F1 at half resolution', "viewer.setLayout(1); viewer.renderer.setPixelRatio(0.5); viewer.resize()"],
+  ];
+  for (const [label, setup] of variants) {
+    const fps = await page.evaluate(async (setup) => {
+      const { viewer } = window.trajeto;
+      new Function('viewer', setup)(viewer);
+      await new Promise((r) => setTimeout(r, 500));
+      let frames = 0;
+      const render = viewer.render.bind(viewer);
+      viewer.render = () => {
+        render();
+        frames++;
+        viewer.draw();
+      };
+      viewer.draw();
+      await new Promise((r) => setTimeout(r, 4000));
+      viewer.render = render;
+      return frames / 4;
+    }, setup);
+    console.log(`redrawing a still scene, ${label}: ${fps.toFixed(1)} frames/s`);
+  }
+  await context.close();
+  stopConsole(server);
+}
+
 function rssKb(pid) {
   const status = readFileSync(`/proc/${pid}/status`, 'utf8');
   return Number(/VmRSS:\s+(\d+)/.exec(status)[1]);
@@ -185,7 +224,7 @@ async function tabs(minutes = 10) {
   console.log(`20 tabs for ${minutes} min: states/s per tab mean ${Math.min(...means).toFixed(1)}–${Math.max(...means).toFixed(1)} (target 60), worst tab ${Math.min(...samples.map((s) => s.min)).toFixed(1)}; RSS first ${rss[0].toFixed(1)} MiB, last ${rss.at(-1).toFixed(1)} MiB, max ${Math.max(...rss).toFixed(1)} MiB`);
 }
 
-const benches = { load, jog, api, playback, tabs };
+const benches = { load, jog, api, playback, still, tabs };
 const which = process.argv[2];
 if (!benches[which]) {
   console.log(`usage: node e2e/bench.mjs ${Object.keys(benches).join('|')} [minutes]`);
