@@ -388,3 +388,43 @@ fn the_oldest_idle_session_makes_room_for_a_new_one() {
     assert_eq!(next(&ids[1]).status, 200);
     assert_eq!(next(&ids[2]).status, 200);
 }
+
+fn copy_tree(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        if entry.file_type().unwrap().is_dir() {
+            copy_tree(&entry.path(), &to.join(entry.file_name()));
+        } else {
+            std::fs::copy(entry.path(), to.join(entry.file_name())).unwrap();
+        }
+    }
+}
+
+#[test]
+fn a_cell_saved_back_unchanged_rewrites_its_def_files_as_they_were() {
+    let dir = root();
+    let inside = dir.path().join("root");
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/cells");
+    copy_tree(&examples, &inside.join("cells"));
+    let listing = |d: &Path| {
+        let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+        for sub in ["cells/thesis", "cells/tools"] {
+            for e in std::fs::read_dir(d.join(sub)).unwrap() {
+                let e = e.unwrap();
+                files.push((e.file_name().to_string_lossy().into(), std::fs::read(e.path()).unwrap()));
+            }
+        }
+        files.sort();
+        files
+    };
+    let before = listing(&inside);
+    let address = serve(&inside);
+    let opened = post(address, "/api/scene/open", &json!({"path": "cells/simulation3.toml"}).to_string()).json();
+    assert_eq!(opened["environment"]["parts"].as_array().unwrap().len(), 11, "the panels' 10 primitives and the pin");
+    let body = json!({"path": opened["path"], "cell": opened["cell"]});
+    let saved = post(address, "/api/scene/save", &body.to_string());
+    assert_eq!(saved.status, 200, "{}", saved.body);
+    assert!(saved.json()["files"].as_array().unwrap().iter().any(|f| f == "cells/thesis/PAINEL31.DEF"));
+    assert!(before == listing(&inside), "the same files, byte for byte");
+}

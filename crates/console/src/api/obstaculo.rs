@@ -173,8 +173,11 @@ pub async fn save(State(app): State<App>, Body(request): Body<EditedScene>) -> R
                 files.extend(save_object(&shared, &top.object, &dir)?);
             } else {
                 for o in request.cell.objects.iter().filter(|o| is_def(&o.object.provenance.file)) {
-                    let dir = trajeto_io::parent_dir(&o.object.provenance.file);
-                    files.extend(save_object(&shared, &o.object, dir)?);
+                    // Back into the file it came from (the cell names it by a path from itself).
+                    let file = &o.object.provenance.file;
+                    let mut object = o.object.clone();
+                    object.provenance.def_name = file.file_name().map(|n| n.to_string_lossy().into_owned());
+                    files.extend(save_object(&shared, &object, trajeto_io::parent_dir(file))?);
                 }
             }
             Ok(SavedFiles { files })
