@@ -363,9 +363,13 @@ impl Session {
                 return Err(SimError::ChangedOnDisk { path: target });
             }
         }
-        let bytes = self.ref_bytes(&target)?;
-        write_atomically(&target, |w| std::io::Write::write_all(w, &bytes))?;
-        self.trajectory.header.name = target.file_stem().map(|s| s.to_string_lossy().into_owned());
+        // The file names the trajectory after itself, as `trajeto plan` names its output.
+        let name = target.file_stem().map(|s| s.to_string_lossy().into_owned());
+        let before = std::mem::replace(&mut self.trajectory.header.name, name);
+        let written = self
+            .ref_bytes(&target)
+            .and_then(|bytes| Ok(write_atomically(&target, |w| std::io::Write::write_all(w, &bytes)).map(|()| bytes)?));
+        let bytes = written.inspect_err(|_| self.trajectory.header.name = before)?;
         self.file_hash = Some(hash(&bytes));
         self.path = Some(target.clone());
         self.dirty = false;
@@ -419,12 +423,14 @@ impl Session {
             let j = &robot.joints()[i];
             (self.q[i] - j.min_rad).abs() < 1e-9 || (self.q[i] - j.max_rad).abs() < 1e-9
         });
+        let tcp = self.tcp();
         Snapshot {
             point_index: self.point_number(),
             point_count: self.trajectory.len(),
             on_point,
             joints_deg: self.q.map(f64::to_degrees),
-            tcp: self.tcp().to_array(),
+            tcp: tcp.to_array(),
+            tcp_pose: column_major(&tcp),
             at_limit,
             collision: !contacts.is_empty(),
             contacts,
