@@ -15,12 +15,11 @@ use axum::extract::{Path as UrlPath, State};
 use serde::{Deserialize, Serialize};
 use serde_json::Value as Json_;
 use toml::Value as Toml;
-use trajeto_app::{Project, interpolate_via, plan_task, save_derived};
+use trajeto_app::{PlanSettings, Project, interpolate_via, plan_task, save_derived};
 use trajeto_io::{Memory, Source, TEXT_FILE_LIMIT, decode_utf8, write_atomically};
 use trajeto_plan::interp::{Filter, InterpOptions};
 use trajeto_plan::trajectory::{Trajectory, join};
-use trajeto_plan::{DEFAULT_SAFETY_MM, Job, Limits, PlanOptions, PlanReport, Progress, Task};
-use trajeto_scene::Engine;
+use trajeto_plan::{Job, Limits, PlanReport, Progress, Task};
 use trajeto_sim::Session;
 
 use crate::api::{Body, blocking};
@@ -176,8 +175,7 @@ pub async fn plan(
                 ControlFlow::Continue(())
             });
             let name = path.file_stem().map_or_else(|| "trajeto".into(), |s| s.to_string_lossy().into_owned());
-            let options = PlanOptions::default();
-            let planned = plan_task(&project, &task, &options, DEFAULT_SAFETY_MM, Engine::Thesis, &name, &mut job)?;
+            let planned = plan_task(&project, &task, &PlanSettings::default(), &name, &mut job)?;
             drop(job);
             if let Some(stop) = planned.plan.stopped {
                 return Err(ConsoleError::bad_request(format!(
