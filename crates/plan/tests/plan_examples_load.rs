@@ -34,5 +34,5 @@ fn every_example_task_loads() {
             count += 1;
         }
     }
-    assert_eq!(count, 14, "ten Chapter 5 simulations and four Chapter 8 tasks");
+    assert_eq!(count, 15, "ten Chapter 5 simulations, four Chapter 8 tasks and the rectangle moved for the Kraft");
 }

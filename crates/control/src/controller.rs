@@ -1,0 +1,446 @@
+//! The control loop: a fixed-rate cycle on its own thread — read the I/O, convert it through the
+//! calibration, forward kinematics, the active mode, the safety layer, write the outputs — that
+//! publishes a [`Snapshot`] per cycle. Inside a cycle nothing allocates and nothing waits but the
+//! one exchange with the board: commands arrive through a bounded queue, snapshots leave through
+//! [`Latest`], events and records through bounded queues that drop (and count) rather than
+//! block.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, SyncSender, TryRecvError};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+use trajeto_kin::{DOF, Robot};
+
+use crate::access::LockWord;
+use crate::calibration::Calibration;
+use crate::io::map::DA_RANGES;
+use crate::io::{InputImage, IoBoard, OutputImage};
+use crate::latest::Latest;
+use crate::modes::{Active, Automatic, Context, Keyboard, ModeConfig, SpaceMouse};
+use crate::recorder::Record;
+use crate::safety::{Approved, CycleFacts, Measured, SafetyConfig, SafetyLayer};
+use crate::selftest::SelfTest;
+use crate::state::{EstopSource, Event, GripperAction, Jog, Mode, RunEnd, Snapshot, StopReason, TimedEvent, Velocity};
+
+/// Commands taken per cycle at most, so a flood cannot stretch a cycle.
+const COMMANDS_PER_CYCLE: usize = 8;
+
+/// What the supervisor asks of the loop.
+#[derive(Debug)]
+pub(crate) enum LoopCommand {
+    /// Idle, master-slave, keyboard, space mouse or animation.
+    SetMode(Mode),
+    Run(Box<Automatic>),
+    Jog(Jog),
+    Velocity(Velocity),
+    Gripper(GripperAction),
+    SelfTest(Box<SelfTest>),
+    SetCalibration(Box<Calibration>),
+    SetSafety(SafetyConfig),
+    SetRecorder(Option<SyncSender<Record>>),
+    ResetEmergency,
+    Acknowledge,
+    Shutdown,
+}
+
+/// The loop's state. Only [`Controller::cycle`] touches the board, and it writes nothing but
+/// what the safety layer approved.
+pub(crate) struct Controller {
+    board: Box<dyn IoBoard>,
+    robot: Robot,
+    modes: ModeConfig,
+    safety: SafetyLayer,
+    active: Active,
+    commands: Receiver<LoopCommand>,
+    /// Set by any operator's emergency stop: checked every cycle, ahead of the queue.
+    estop: Arc<AtomicBool>,
+    events: SyncSender<TimedEvent>,
+    latest: Arc<Latest<Snapshot>>,
+    recorder: Option<SyncSender<Record>>,
+    lock: Arc<LockWord>,
+    started: Instant,
+    unix_start_ns: u64,
+    nominal_dt_s: f64,
+    cycle: u64,
+    last_start: Option<Instant>,
+    overruns: u64,
+    inputs: InputImage,
+    last_good: Option<Measured>,
+    dropped_records: u64,
+    dropped_events: u64,
+    running: bool,
+}
+
+impl std::fmt::Debug for Controller {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Controller")
+            .field("cycle", &self.cycle)
+            .field("mode", &self.active.mode())
+            .finish_non_exhaustive()
+    }
+}
+
+/// The channels the controller talks through.
+pub(crate) struct Wiring {
+    pub commands: Receiver<LoopCommand>,
+    pub estop: Arc<AtomicBool>,
+    pub events: SyncSender<TimedEvent>,
+    pub latest: Arc<Latest<Snapshot>>,
+    pub lock: Arc<LockWord>,
+}
+
+impl Controller {
+    pub fn new(board: Box<dyn IoBoard>, safety: SafetyLayer, modes: ModeConfig, rate_hz: f64, wiring: Wiring) -> Self {
+        let unix_start_ns = SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64);
+        Self {
+            board,
+            robot: safety.robot().clone(),
+            modes,
+            safety,
+            active: Active::Idle,
+            commands: wiring.commands,
+            estop: wiring.estop,
+            events: wiring.events,
+            latest: wiring.latest,
+            recorder: None,
+            lock: wiring.lock,
+            started: Instant::now(),
+            unix_start_ns,
+            nominal_dt_s: 1.0 / rate_hz,
+            cycle: 0,
+            last_start: None,
+            overruns: 0,
+            inputs: InputImage::default(),
+            last_good: None,
+            dropped_records: 0,
+            dropped_events: 0,
+            running: true,
+        }
+    }
+
+    fn emit(&mut self, event: Event, time_s: f64) {
+        let timed =
+            TimedEvent { cycle: self.cycle, time_s, unix_time_ns: self.unix_start_ns + (time_s * 1e9) as u64, event };
+        if self.events.try_send(timed).is_err() {
+            self.dropped_events += 1;
+        }
+        self.record(Record::Event(timed));
+    }
+
+    fn record(&mut self, record: Record) {
+        if let Some(recorder) = &self.recorder
+            && recorder.try_send(record).is_err()
+        {
+            self.dropped_records += 1;
+        }
+    }
+
+    /// Replaces the active mode; a run it interrupts ends as interrupted.
+    fn switch(&mut self, next: Active, time_s: f64) {
+        if let Active::Automatic(run) = &self.active
+            && !matches!(next, Active::Automatic(_))
+        {
+            let summary = run.summary(RunEnd::Interrupted);
+            self.emit(Event::RunFinished { summary }, time_s);
+        }
+        let from = self.active.mode();
+        self.active = next;
+        let to = self.active.mode();
+        if from != to {
+            self.emit(Event::ModeChanged { from, to }, time_s);
+        }
+    }
+
+    /// Stops the arm for `reason`: the mode falls back to idle.
+    fn stop(&mut self, reason: StopReason, time_s: f64) {
+        if !self.safety.trip(reason, self.cycle, time_s) {
+            return;
+        }
+        if let Some(stop) = self.safety.stop() {
+            self.emit(Event::Stopped { stop }, time_s);
+        }
+        if let Active::Automatic(run) = &self.active {
+            let summary = run.summary(RunEnd::Stopped { reason });
+            self.emit(Event::RunFinished { summary }, time_s);
+            self.active = Active::Idle;
+            self.emit(Event::ModeChanged { from: Mode::Automatic, to: Mode::Idle }, time_s);
+        } else {
+            self.switch(Active::Idle, time_s);
+        }
+    }
+
+    fn refuse(&mut self, command: &'static str, reason: &'static str, time_s: f64) {
+        self.emit(Event::Refused { command, reason }, time_s);
+    }
+
+    /// Carries out one command, with `measured` the freshest plausible sample.
+    fn apply(&mut self, command: LoopCommand, measured: Option<Measured>, time_s: f64) {
+        let stopped = self.safety.stop();
+        let needs_arm = |name: &'static str| -> Result<Measured, (&'static str, &'static str)> {
+            if stopped.is_some() {
+                return Err((name, "the arm is stopped: acknowledge (or reset the emergency stop) first"));
+            }
+            measured.ok_or((name, "there is no good sample of the arm yet"))
+        };
+        match command {
+            LoopCommand::SetMode(mode) => {
+                if mode == Mode::Idle {
+                    return self.switch(Active::Idle, time_s);
+                }
+                let m = match needs_arm("set mode") {
+                    Ok(m) => m,
+                    Err((c, r)) => return self.refuse(c, r, time_s),
+                };
+                let next = match mode {
+                    Mode::MasterSlave => Active::MasterSlave { aligned: false, hold_deg: m.slave_deg },
+                    Mode::Keyboard => Active::Keyboard(Keyboard::new(&m)),
+                    Mode::SpaceMouse => Active::SpaceMouse(SpaceMouse::new(&m)),
+                    Mode::Animation => {
+                        Active::Animation { hold_deg: m.slave_deg, gripper: crate::modes::Gripper::holding(&m) }
+                    }
+                    Mode::Idle | Mode::Automatic | Mode::SelfTest => {
+                        return self.refuse("set mode", "automatic and self-test have commands of their own", time_s);
+                    }
+                };
+                self.switch(next, time_s);
+            }
+            LoopCommand::Run(run) => {
+                let m = match needs_arm("run") {
+                    Ok(m) => m,
+                    Err((c, r)) => return self.refuse(c, r, time_s),
+                };
+                let mut automatic = run;
+                if automatic.begin(&m, self.modes.start_tolerance_deg) {
+                    self.switch(Active::Automatic(automatic), time_s);
+                } else {
+                    self.refuse("run", "the arm moved since the run was prepared", time_s);
+                }
+            }
+            LoopCommand::Jog(jog) => match &mut self.active {
+                Active::Keyboard(k) => {
+                    if !k.jog(&self.robot, jog) {
+                        self.emit(Event::Unreachable, time_s);
+                    }
+                }
+                _ => self.refuse("jog", "jogging the arm needs keyboard mode", time_s),
+            },
+            LoopCommand::Velocity(v) => match &mut self.active {
+                Active::SpaceMouse(s) => s.set_velocity(v, time_s),
+                _ => self.refuse("velocity", "a velocity needs space-mouse mode", time_s),
+            },
+            LoopCommand::Gripper(action) => match &mut self.active {
+                Active::Keyboard(k) => k.gripper(action, time_s),
+                _ => self.refuse("gripper", "gripper instructions by hand need keyboard mode", time_s),
+            },
+            LoopCommand::SelfTest(test) => {
+                // The loopback disconnects the arm, so a protective stop (a broken channel, say)
+                // does not keep the test from finding its cause; an emergency stop does.
+                if stopped.is_some_and(|s| s.reason.is_emergency()) {
+                    return self.refuse("self-test", "reset the emergency stop first", time_s);
+                }
+                if self.safety.acknowledge() {
+                    self.emit(Event::StopCleared, time_s);
+                }
+                self.switch(Active::SelfTest(test), time_s);
+            }
+            LoopCommand::SetCalibration(calibration) => self.safety.set_calibration(*calibration),
+            LoopCommand::SetSafety(config) => self.safety.set_config(config),
+            LoopCommand::SetRecorder(recorder) => {
+                self.recorder = recorder;
+                self.dropped_records = 0;
+            }
+            LoopCommand::ResetEmergency => {
+                if self.safety.reset_emergency() {
+                    self.emit(Event::StopCleared, time_s);
+                }
+            }
+            LoopCommand::Acknowledge => {
+                if self.safety.acknowledge() {
+                    self.emit(Event::StopCleared, time_s);
+                }
+            }
+            LoopCommand::Shutdown => self.running = false,
+        }
+    }
+
+    /// One cycle starting at `start`. False once the loop is told to end (after it parked the
+    /// outputs).
+    pub fn cycle(&mut self, start: Instant) -> bool {
+        let time_s = start.duration_since(self.started).as_secs_f64();
+        let period_s = self.last_start.map_or(self.nominal_dt_s, |t| start.duration_since(t).as_secs_f64());
+        if period_s > 2.0 * self.nominal_dt_s && self.last_start.is_some() {
+            self.overruns += 1;
+        }
+        self.last_start = Some(start);
+        // Speed limits act on the time that really passed, within reason.
+        let dt_s = period_s.clamp(0.1 * self.nominal_dt_s, 5.0 * self.nominal_dt_s);
+
+        let read = self.board.read(&mut self.inputs);
+        let read_done = Instant::now();
+        let read_us = read_done.duration_since(start).as_secs_f64() * 1e6;
+        let measured = read.is_ok().then(|| Measured::new(&self.inputs, self.safety.calibration()));
+
+        if self.estop.swap(false, Ordering::AcqRel) {
+            self.stop(StopReason::EmergencyStop { from: EstopSource::Operator }, time_s);
+        }
+        for _ in 0..COMMANDS_PER_CYCLE {
+            match self.commands.try_recv() {
+                Ok(command) => self.apply(command, measured.or(self.last_good), time_s),
+                Err(TryRecvError::Empty) => break,
+                Err(TryRecvError::Disconnected) => {
+                    // The supervisor is gone: nobody can command or watch the arm.
+                    self.running = false;
+                    break;
+                }
+            }
+        }
+
+        let facts = CycleFacts {
+            time_s,
+            dt_s,
+            read_ms: read_us / 1e3,
+            mode: self.active.mode(),
+            heartbeat_lapsed_ms: self.lock.live_holder().is_none().then(|| self.lock.heartbeat_age_ms()),
+        };
+        let sample = match (&read, &measured) {
+            (Ok(()), Some(m)) => Ok(m),
+            (Err(fault), _) => Err(*fault),
+            (Ok(()), None) => Err(crate::io::LinkFault::Malformed),
+        };
+        if let Some(reason) = self.safety.check_sample(sample, &facts) {
+            self.stop(reason, time_s);
+        } else {
+            self.last_good = measured;
+        }
+
+        let from_deg = self.safety.computer_reference();
+        let approved =
+            if !self.running { self.safety.parked_outputs() } else { self.approve(measured.as_ref(), dt_s, time_s) };
+        let write = self.board.write(approved.outputs());
+        let write_us = Instant::now().duration_since(read_done).as_secs_f64() * 1e6;
+        if let Err(fault) = write {
+            self.stop(StopReason::LinkLost { fault }, time_s);
+        }
+
+        let snapshot = self.snapshot(SnapshotParts {
+            time_s,
+            period_s,
+            read_us,
+            write_us,
+            read_fault: read.err(),
+            measured: measured.unwrap_or_default(),
+            approved: &approved,
+            from_deg,
+        });
+        self.latest.publish(&snapshot);
+        self.record(Record::State(snapshot));
+        self.cycle += 1;
+        self.running
+    }
+
+    /// The mode's demand through the safety layer, or the stop's outputs.
+    fn approve(&mut self, measured: Option<&Measured>, dt_s: f64, time_s: f64) -> Approved {
+        let Some(m) = measured.filter(|_| self.safety.stop().is_none()) else {
+            return self.safety.stopped_outputs();
+        };
+        let ctx = Context {
+            robot: &self.robot,
+            config: &self.modes,
+            measured: m,
+            inputs: &self.inputs,
+            from_deg: self.safety.computer_reference().unwrap_or(m.slave_deg),
+            dt_s,
+            time_s,
+        };
+        let step = match self.active.update(&ctx) {
+            Ok(step) => step,
+            Err(reason) => {
+                self.stop(reason, time_s);
+                return self.safety.stopped_outputs();
+            }
+        };
+        if let Some(event) = step.event {
+            self.emit(event, time_s);
+        }
+        if let Some(next) = step.then {
+            self.switch(next, time_s);
+        }
+        match self.safety.approve(step.drive, m, dt_s) {
+            Ok(approved) => approved,
+            Err(reason) => {
+                self.stop(reason, time_s);
+                self.safety.stopped_outputs()
+            }
+        }
+    }
+
+    fn snapshot(&self, p: SnapshotParts) -> Snapshot {
+        let m = &p.measured;
+        let out: &OutputImage = p.approved.outputs();
+        let tcp = self.robot.tcp_pose(&m.slave_deg.map(f64::to_radians)).to_array();
+        let tracking = p.from_deg.map_or([0.0; DOF], |r| std::array::from_fn(|i| r[i] - m.slave_deg[i]));
+        Snapshot {
+            cycle: self.cycle,
+            time_s: p.time_s,
+            unix_time_ns: self.unix_start_ns + (p.time_s * 1e9) as u64,
+            period_s: p.period_s,
+            io_read_us: p.read_us,
+            io_write_us: p.write_us,
+            overruns: self.overruns,
+            link_fault: p.read_fault,
+            slave_deg: m.slave_deg,
+            master_deg: m.master_deg,
+            gripper_percent: m.gripper_percent,
+            rotation_deg: m.rotation_deg,
+            tcp,
+            reference_deg: p.approved.reference_deg(),
+            tracking_error_deg: tracking,
+            analog_in_v: m.volts,
+            analog_out_v: std::array::from_fn(|c| DA_RANGES[c].volts(out.analog_counts[c])),
+            digital_in: m.digital,
+            digital_out: out.digital,
+            status: self.active.status(),
+            lock_holder: self.lock.live_holder(),
+            stop: self.safety.stop(),
+            dropped_records: self.dropped_records,
+            dropped_events: self.dropped_events,
+        }
+    }
+}
+
+/// What a snapshot is made of beside the controller's own state.
+struct SnapshotParts<'a> {
+    time_s: f64,
+    period_s: f64,
+    read_us: f64,
+    write_us: f64,
+    read_fault: Option<crate::io::LinkFault>,
+    measured: Measured,
+    approved: &'a Approved,
+    from_deg: Option<[f64; DOF]>,
+}
+
+/// Runs `controller` every `period` until it is told to end. The last `spin` of each wait is a
+/// busy wait, which trades a little CPU for a steadier period than the OS timer gives.
+pub(crate) fn run_loop(mut controller: Controller, period: Duration, spin: Duration) {
+    let mut deadline = Instant::now();
+    loop {
+        if !controller.cycle(Instant::now()) {
+            break;
+        }
+        deadline += period;
+        let now = Instant::now();
+        if deadline < now {
+            // Late by more than a cycle: start over from now rather than rush to catch up.
+            deadline = now;
+            continue;
+        }
+        if deadline - now > spin {
+            std::thread::sleep(deadline - now - spin);
+        }
+        while Instant::now() < deadline {
+            std::hint::spin_loop();
+        }
+    }
+}

@@ -1,0 +1,168 @@
+//! The keyboard mode (jog steps towards a target) and the space-mouse mode (a Cartesian
+//! velocity), both through the numeric inverse kinematics from where the reference is.
+
+use nalgebra::{Rotation3, Vector3};
+use trajeto_kin::{DOF, IkOptions, LimitPolicy, Pose, Robot};
+use trajeto_sim::JogFrame;
+use trajeto_sim::jog::moved;
+
+use super::{Context, Gripper, Step};
+use crate::safety::{Drive, Measured};
+use crate::state::{Event, GripperAction, Jog, StopReason, Velocity};
+
+/// The inverse kinematics of a jog: tight tolerances, joints held at their limits.
+fn ik_options() -> IkOptions {
+    IkOptions {
+        position_tolerance_mm: 0.01,
+        orientation_tolerance_deg: 0.01,
+        max_iterations: 50,
+        limits: LimitPolicy::Hold,
+        max_step_deg: Some(5.0),
+        ..IkOptions::default()
+    }
+}
+
+/// The joints (deg) that put the TCP at `target`, solved from `seed_deg`; `None` if the pose is
+/// out of reach.
+fn solve(robot: &Robot, target: &Pose, seed_deg: &[f64; DOF]) -> Option<[f64; DOF]> {
+    let seed = seed_deg.map(f64::to_radians);
+    let solution = robot.ik_numeric(target, &seed, &ik_options()).ok()?;
+    solution.converged.then(|| solution.q.map(f64::to_degrees))
+}
+
+/// `from` moved towards `to` by at most `fraction` of each joint's top speed for `dt_s`, the
+/// step scaled as a whole so the joints arrive together.
+fn toward(robot: &Robot, from: &[f64; DOF], to: &[f64; DOF], fraction: f64, dt_s: f64) -> [f64; DOF] {
+    let mut scale: f64 = 1.0;
+    for (i, joint) in robot.joints().iter().enumerate() {
+        let allowed = joint.max_speed_rad_s.to_degrees() * fraction * dt_s;
+        let step = (to[i] - from[i]).abs();
+        if step > allowed {
+            scale = scale.min(allowed / step);
+        }
+    }
+    std::array::from_fn(|i| from[i] + scale * (to[i] - from[i]))
+}
+
+/// Keyboard mode: a target the reference moves to at the jog speed.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Keyboard {
+    target_deg: [f64; DOF],
+    gripper: Gripper,
+}
+
+impl Keyboard {
+    /// Holding the arm where it is.
+    pub fn new(measured: &Measured) -> Self {
+        Self { target_deg: measured.slave_deg, gripper: Gripper::holding(measured) }
+    }
+
+    /// Holding the arm at `target_deg` (where an automatic run ended).
+    pub fn at(target_deg: [f64; DOF], measured: &Measured) -> Self {
+        Self { target_deg, gripper: Gripper::holding(measured) }
+    }
+
+    /// Moves the target by one jog step; false when a Cartesian step is out of reach.
+    pub fn jog(&mut self, robot: &Robot, jog: Jog) -> bool {
+        match jog {
+            Jog::Joint { joint, step_deg } => {
+                if let Some((q, j)) = self.target_deg.get_mut(joint).zip(robot.joints().get(joint)) {
+                    *q = (*q + step_deg).clamp(j.min_rad.to_degrees(), j.max_rad.to_degrees());
+                }
+                true
+            }
+            Jog::Cartesian { axis, step, frame } => {
+                let pose = robot.tcp_pose(&self.target_deg.map(f64::to_radians));
+                match solve(robot, &moved(&pose, axis.min(5), step, frame), &self.target_deg) {
+                    Some(q) => {
+                        self.target_deg = q;
+                        true
+                    }
+                    None => false,
+                }
+            }
+        }
+    }
+
+    pub fn gripper(&mut self, action: GripperAction, time_s: f64) {
+        self.gripper.start(action, time_s);
+    }
+
+    pub fn update(&mut self, ctx: &Context) -> Result<Step, StopReason> {
+        self.gripper.update(ctx)?;
+        let reference_deg = toward(ctx.robot, &ctx.from_deg, &self.target_deg, ctx.config.jog_speed_fraction, ctx.dt_s);
+        Ok(Step::drive(Drive::Computer {
+            reference_deg,
+            gripper_percent: self.gripper.percent,
+            rotation_rate_deg_s: self.gripper.rate_deg_s,
+        }))
+    }
+}
+
+/// Space-mouse mode: the TCP moves at the last velocity commanded, until it is older than the
+/// dead man's timeout.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct SpaceMouse {
+    velocity: Velocity,
+    updated_s: f64,
+    gripper: Gripper,
+    /// Set when the last step was out of reach, until one is reached again.
+    blocked: bool,
+}
+
+impl SpaceMouse {
+    pub fn new(measured: &Measured) -> Self {
+        Self {
+            velocity: Velocity::default(),
+            updated_s: f64::NEG_INFINITY,
+            gripper: Gripper::holding(measured),
+            blocked: false,
+        }
+    }
+
+    pub fn set_velocity(&mut self, velocity: Velocity, time_s: f64) {
+        self.velocity = velocity;
+        self.updated_s = time_s;
+    }
+
+    pub fn update(&mut self, ctx: &Context) -> Result<Step, StopReason> {
+        self.gripper.update(ctx)?;
+        let fresh = ctx.time_s - self.updated_s <= ctx.config.velocity_timeout_s;
+        let v = &self.velocity;
+        let linear = Vector3::from(v.linear_mm_s).cap_magnitude(ctx.config.max_linear_mm_s);
+        let angular = Vector3::from(v.angular_deg_s).cap_magnitude(ctx.config.max_angular_deg_s);
+        let mut reference_deg = ctx.from_deg;
+        let mut event = None;
+        if fresh && (linear.norm() > 0.0 || angular.norm() > 0.0) {
+            let pose = ctx.robot.tcp_pose(&ctx.from_deg.map(f64::to_radians));
+            let target = advanced(&pose, &linear, &angular, v.frame, ctx.dt_s);
+            match solve(ctx.robot, &target, &ctx.from_deg) {
+                Some(q) => {
+                    reference_deg = q;
+                    self.blocked = false;
+                }
+                None if !self.blocked => {
+                    self.blocked = true;
+                    event = Some(Event::Unreachable);
+                }
+                None => {}
+            }
+        }
+        let drive = Drive::Computer {
+            reference_deg,
+            gripper_percent: self.gripper.percent,
+            rotation_rate_deg_s: self.gripper.rate_deg_s,
+        };
+        Ok(Step { drive, event, then: None })
+    }
+}
+
+/// `pose` moved for `dt_s` at `linear_mm_s` and turned at `angular_deg_s` about axes of
+/// `frame` (through the TCP).
+fn advanced(pose: &Pose, linear_mm_s: &Vector3<f64>, angular_deg_s: &Vector3<f64>, frame: JogFrame, dt_s: f64) -> Pose {
+    let turn = *Rotation3::from_scaled_axis(angular_deg_s.map(f64::to_radians) * dt_s).matrix();
+    match frame {
+        JogFrame::World => Pose::from_parts(turn * pose.rotation, pose.position_mm + linear_mm_s * dt_s),
+        JogFrame::Tool => Pose::from_parts(pose.rotation * turn, pose.position_mm + pose.rotation * linear_mm_s * dt_s),
+    }
+}

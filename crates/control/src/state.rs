@@ -1,0 +1,284 @@
+//! What the controller publishes: a [`Snapshot`] every cycle and [`Event`]s when something
+//! happens. Every type here is `Copy` and of fixed size, so the loop publishes without
+//! allocating.
+
+use serde::{Deserialize, Serialize};
+use trajeto_kin::DOF;
+use trajeto_sim::JogFrame;
+
+use crate::io::{ANALOG_INPUTS, ANALOG_OUTPUTS, LinkFault};
+use crate::selftest::SelfTestReport;
+
+/// The operating modes (SPEC §6, Figs. 3.2–3.6).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// Hydraulic pressure off; the computer's references track the arm.
+    Idle,
+    /// The original operation: the master drives the slave, the computer monitors.
+    MasterSlave,
+    /// A stored trajectory or task is being sent.
+    Automatic,
+    /// Jogging joints, or the tool along X Y Z and its orientation, a step at a time.
+    Keyboard,
+    /// A 6-axis Cartesian velocity: the space mouse, or a gamepad through the console.
+    SpaceMouse,
+    /// The controls drive the model only; the arm is held.
+    Animation,
+    /// The hardware self-test through the loopback relay (Annex XII.3).
+    SelfTest,
+}
+
+impl Mode {
+    /// True for the modes in which the computer drives the arm (and the lock holder's
+    /// heartbeat must stay alive).
+    pub fn computer_drives(self) -> bool {
+        matches!(self, Mode::Automatic | Mode::Keyboard | Mode::SpaceMouse | Mode::Animation)
+    }
+}
+
+/// What a gripper instruction at the end of a trajectory does (§3.2.1.2, mode 1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GripperAction {
+    Open,
+    Close,
+    /// Turn the gripper by the run's rotation step.
+    Rotate,
+}
+
+/// One keyboard jog step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "space", rename_all = "snake_case")]
+pub enum Jog {
+    /// Joint `joint` (0-based) by `step_deg`.
+    Joint { joint: usize, step_deg: f64 },
+    /// Cartesian coordinate `axis` (0–5: x, y, z in mm, ψ, θ, φ in deg) by `step`, along the
+    /// world's or the tool's axes, through the inverse kinematics.
+    Cartesian { axis: usize, step: f64, frame: JogFrame },
+}
+
+/// A Cartesian velocity command for the tool centre point.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Velocity {
+    pub linear_mm_s: [f64; 3],
+    pub angular_deg_s: [f64; 3],
+    #[serde(default)]
+    pub frame: JogFrame,
+}
+
+/// Why the arm was stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, thiserror::Error)]
+#[serde(tag = "reason", rename_all = "snake_case")]
+pub enum StopReason {
+    #[error("emergency stop from {from}")]
+    EmergencyStop { from: EstopSource },
+    #[error("the I/O link failed: {fault}")]
+    LinkLost { fault: LinkFault },
+    #[error("the sample is {age_ms:.1} ms old")]
+    StaleSample { age_ms: f64 },
+    #[error("A/D channel {channel} reads {volts:.2} V, outside its potentiometer's range")]
+    PotOutOfRange { channel: usize, volts: f64 },
+    #[error("A/D channel {channel} jumped by {jump_deg:.1}° in one sample")]
+    PotJump { channel: usize, jump_deg: f64 },
+    #[error("joint {joint} is at {value_deg:.1}°, beyond its limits")]
+    JointOutOfLimits { joint: usize, value_deg: f64 },
+    #[error("joint {joint} lags its reference by {error_deg:.1}°")]
+    FollowingError { joint: usize, error_deg: f64 },
+    #[error("the next step would come within the collision margin of the cell")]
+    Collision { predicted_deg: [f64; DOF] },
+    #[error("the lock holder's heartbeat stopped ({age_ms:.0} ms ago)")]
+    HeartbeatLost { age_ms: f64 },
+    #[error("the gripper did not reach its position in time")]
+    GripperTimeout,
+}
+
+/// Where an emergency stop came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EstopSource {
+    /// An operator's command.
+    Operator,
+    /// The pressure-cut switch on the master.
+    MasterSwitch,
+}
+
+impl std::fmt::Display for EstopSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            EstopSource::Operator => "an operator",
+            EstopSource::MasterSwitch => "the master's pressure-cut switch",
+        })
+    }
+}
+
+impl StopReason {
+    /// Emergency stops latch until reset; protective stops until acknowledged.
+    pub fn is_emergency(&self) -> bool {
+        matches!(self, StopReason::EmergencyStop { .. })
+    }
+}
+
+/// A stop, when it happened.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StopEvent {
+    pub reason: StopReason,
+    pub cycle: u64,
+    pub time_s: f64,
+}
+
+/// How an automatic run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "end", rename_all = "snake_case")]
+pub enum RunEnd {
+    Completed,
+    Stopped {
+        reason: StopReason,
+    },
+    /// Another mode was selected.
+    Interrupted,
+}
+
+/// An automatic run's result.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RunSummary {
+    pub end: RunEnd,
+    /// Points of the trajectories (without the approach moves).
+    pub points: usize,
+    pub items: usize,
+    /// Largest difference between each joint's reference and its measured angle, deg.
+    pub max_tracking_error_deg: [f64; DOF],
+    pub duration_s: f64,
+}
+
+/// The phase of an automatic run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RunPhase {
+    Moving,
+    Gripper,
+}
+
+/// The active mode and how it is doing.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "mode", rename_all = "snake_case")]
+pub enum ModeStatus {
+    Idle,
+    /// `aligned` once the master came close enough to the slave to take over.
+    MasterSlave {
+        aligned: bool,
+    },
+    Automatic {
+        /// 1-based trajectory of the task.
+        item: usize,
+        items: usize,
+        phase: RunPhase,
+        /// Fraction of the whole run's time done.
+        progress: f64,
+        max_tracking_error_deg: [f64; DOF],
+    },
+    Keyboard,
+    SpaceMouse,
+    Animation,
+    SelfTest {
+        step: usize,
+        steps: usize,
+    },
+}
+
+impl ModeStatus {
+    pub fn mode(&self) -> Mode {
+        match self {
+            ModeStatus::Idle => Mode::Idle,
+            ModeStatus::MasterSlave { .. } => Mode::MasterSlave,
+            ModeStatus::Automatic { .. } => Mode::Automatic,
+            ModeStatus::Keyboard => Mode::Keyboard,
+            ModeStatus::SpaceMouse => Mode::SpaceMouse,
+            ModeStatus::Animation => Mode::Animation,
+            ModeStatus::SelfTest { .. } => Mode::SelfTest,
+        }
+    }
+}
+
+/// The controller's state after one cycle: what Monitoring shows (Fig. XII.7) and what the
+/// recording's state channel holds, one per cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Snapshot {
+    pub cycle: u64,
+    /// Since the controller started, s.
+    pub time_s: f64,
+    /// Wall-clock time of the cycle's start, ns since the Unix epoch.
+    pub unix_time_ns: u64,
+    /// Since the previous cycle's start, s.
+    pub period_s: f64,
+    /// The read and the write of this cycle, µs.
+    pub io_read_us: f64,
+    pub io_write_us: f64,
+    /// Cycles that started late by more than a period.
+    pub overruns: u64,
+    /// The last read's failure, if it failed.
+    pub link_fault: Option<LinkFault>,
+    pub slave_deg: [f64; DOF],
+    pub master_deg: [f64; DOF],
+    pub gripper_percent: f64,
+    pub rotation_deg: f64,
+    /// The tool centre point from the slave's joints: x y z (mm), ψ θ φ (deg).
+    pub tcp: [f64; 6],
+    /// The joint references the safety layer let through this cycle, deg.
+    pub reference_deg: [f64; DOF],
+    /// Last cycle's reference less this cycle's measured angle, deg.
+    pub tracking_error_deg: [f64; DOF],
+    pub analog_in_v: [f64; ANALOG_INPUTS],
+    pub analog_out_v: [f64; ANALOG_OUTPUTS],
+    pub digital_in: u16,
+    pub digital_out: u16,
+    pub status: ModeStatus,
+    /// The lock holder (if their heartbeat is alive).
+    pub lock_holder: Option<u64>,
+    /// The stop in force, if any.
+    pub stop: Option<StopEvent>,
+    /// Records the recorder could not take (it fell behind), since recording started.
+    pub dropped_records: u64,
+    /// Events nobody read in time, dropped.
+    pub dropped_events: u64,
+}
+
+/// Something that happened in the loop.
+// Unboxed on purpose: the loop sends events by value, without allocating.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "event", rename_all = "snake_case")]
+pub enum Event {
+    ModeChanged {
+        from: Mode,
+        to: Mode,
+    },
+    Stopped {
+        stop: StopEvent,
+    },
+    /// A protective stop was acknowledged, or an emergency stop reset.
+    StopCleared,
+    /// A command that the loop could not carry out.
+    Refused {
+        command: &'static str,
+        reason: &'static str,
+    },
+    RunFinished {
+        summary: RunSummary,
+    },
+    SelfTestFinished {
+        report: SelfTestReport,
+    },
+    /// A Cartesian jog or velocity step the inverse kinematics could not reach.
+    Unreachable,
+}
+
+/// An event and when it happened.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TimedEvent {
+    pub cycle: u64,
+    pub time_s: f64,
+    pub unix_time_ns: u64,
+    #[serde(flatten)]
+    pub event: Event,
+}

@@ -1,0 +1,497 @@
+//! The [`Supervisor`]: the handle a command line or a server drives the controller through —
+//! commands in (checked against the control lock), snapshots and events out. It starts the
+//! loop's thread, prepares what the loop must not (timing a run, planning a line, files,
+//! recordings), and keeps the animation mode's model.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::thread::JoinHandle;
+use std::time::{Duration, SystemTime, UNIX_EPOCH};
+
+use serde_json::json;
+use trajeto_app::{Project, plan_task, save_trajectory};
+use trajeto_kin::{DOF, Robot};
+use trajeto_plan::path::PathKind;
+use trajeto_plan::trajectory::{Header, RefStyle, Trajectory};
+use trajeto_plan::{DEFAULT_SAFETY_MM, Job, Parameters, PlanOptions, Segment, Task};
+use trajeto_scene::Engine;
+use trajeto_sim::{JogState, Session, Space};
+
+use crate::ControlError;
+use crate::access::{AccessControl, LockToken, OperatorId, OperatorToken};
+use crate::calibration::Calibration;
+use crate::controller::{Controller, LoopCommand, Wiring, run_loop};
+use crate::io::IoBoard;
+use crate::latest::Latest;
+use crate::modes::{ModeConfig, RunItem, RunOptions, prepare};
+use crate::recorder::{Record, Recorder, RecordingSummary};
+use crate::safety::{SafetyConfig, SafetyLayer};
+use crate::selftest::{SelfTest, SelfTestOptions};
+use crate::state::{GripperAction, Jog, Mode, Snapshot, TimedEvent, Velocity};
+
+/// Commands waiting for the loop at most; a full queue refuses more ([`ControlError::Busy`]).
+const COMMAND_QUEUE: usize = 64;
+/// Events waiting to be read at most; the loop drops (and counts) the rest.
+const EVENT_QUEUE: usize = 1024;
+/// Highest loop rate.
+pub const MAX_RATE_HZ: f64 = 1000.0;
+
+/// How the controller runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerConfig {
+    /// Cycles per second, 1 … [`MAX_RATE_HZ`]. Default 100.
+    pub rate_hz: f64,
+    /// The busy wait that ends each cycle's sleep, µs (a steadier period for some CPU).
+    /// Default 0.
+    pub spin_us: u64,
+    pub calibration: Calibration,
+    pub safety: SafetyConfig,
+    pub modes: ModeConfig,
+}
+
+impl ControllerConfig {
+    /// The defaults, with `robot`'s nominal calibration.
+    pub fn for_robot(robot: &Robot) -> Self {
+        Self {
+            rate_hz: 100.0,
+            spin_us: 0,
+            calibration: Calibration::nominal(robot),
+            safety: SafetyConfig::default(),
+            modes: ModeConfig::default(),
+        }
+    }
+
+    pub fn validate(&self) -> Result<(), ControlError> {
+        if !(self.rate_hz >= 1.0 && self.rate_hz <= MAX_RATE_HZ) {
+            return Err(ControlError::BadValue { what: "the loop rate", value: self.rate_hz, range: "1 to 1000 Hz" });
+        }
+        self.calibration.validate()?;
+        self.safety.validate()
+    }
+}
+
+/// "Record trajectory" under way: a thread taking every change of the arm's joints.
+#[derive(Debug)]
+struct TrajectoryRecording {
+    path: PathBuf,
+    stop: Arc<AtomicBool>,
+    thread: JoinHandle<Vec<[f64; DOF]>>,
+}
+
+/// The running controller, as its clients see it. `Send + Sync`: a server shares one.
+#[derive(Debug)]
+pub struct Supervisor {
+    project: Project,
+    config: ControllerConfig,
+    access: AccessControl,
+    commands: SyncSender<LoopCommand>,
+    estop: Arc<AtomicBool>,
+    events: Mutex<Receiver<TimedEvent>>,
+    latest: Arc<Latest<Snapshot>>,
+    thread: Mutex<Option<JoinHandle<()>>>,
+    recorder: Mutex<Option<(Recorder, SyncSender<Record>)>>,
+    animation: Mutex<Option<Session>>,
+    animating: AtomicBool,
+    trajectory: Mutex<Option<TrajectoryRecording>>,
+}
+
+fn locked<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+fn unix_now_ns() -> u64 {
+    SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64)
+}
+
+impl Supervisor {
+    /// Starts the control loop for `project`'s robot in its cell on `board`, idle (pressure
+    /// off) until an operator holding the lock selects a mode.
+    pub fn start(
+        project: Project,
+        board: Box<dyn IoBoard>,
+        config: ControllerConfig,
+        access: AccessControl,
+    ) -> Result<Self, ControlError> {
+        config.validate()?;
+        let (commands, command_rx) = sync_channel(COMMAND_QUEUE);
+        let (event_tx, events) = sync_channel(EVENT_QUEUE);
+        let latest = Arc::new(Latest::new());
+        let estop = Arc::new(AtomicBool::new(false));
+        let safety =
+            SafetyLayer::new(config.safety, config.calibration, project.checker().clone(), project.automatic_tests());
+        let wiring = Wiring {
+            commands: command_rx,
+            estop: estop.clone(),
+            events: event_tx,
+            latest: latest.clone(),
+            lock: access.word(),
+        };
+        let controller = Controller::new(board, safety, config.modes, config.rate_hz, wiring);
+        let period = Duration::from_secs_f64(1.0 / config.rate_hz);
+        let spin = Duration::from_micros(config.spin_us);
+        let thread = std::thread::Builder::new()
+            .name("trajeto-control".into())
+            .spawn(move || run_loop(controller, period, spin))
+            .map_err(ControlError::Thread)?;
+        Ok(Self {
+            project,
+            config,
+            access,
+            commands,
+            estop,
+            events: Mutex::new(events),
+            latest,
+            thread: Mutex::new(Some(thread)),
+            recorder: Mutex::new(None),
+            animation: Mutex::new(None),
+            animating: AtomicBool::new(false),
+            trajectory: Mutex::new(None),
+        })
+    }
+
+    pub fn project(&self) -> &Project {
+        &self.project
+    }
+
+    pub fn config(&self) -> &ControllerConfig {
+        &self.config
+    }
+
+    pub fn access(&self) -> &AccessControl {
+        &self.access
+    }
+
+    /// The newest snapshot.
+    pub fn snapshot(&self) -> Option<Snapshot> {
+        self.latest.get().map(|(_, s)| s)
+    }
+
+    /// Waits up to `timeout` for a snapshot newer than number `after` (0 for any).
+    pub fn wait_snapshot(&self, after: u64, timeout: Duration) -> Option<(u64, Snapshot)> {
+        self.latest.wait_newer(after, timeout)
+    }
+
+    /// Waits up to `timeout` for a snapshot that satisfies `until`.
+    pub fn wait_until(&self, timeout: Duration, mut until: impl FnMut(&Snapshot) -> bool) -> Option<Snapshot> {
+        let deadline = std::time::Instant::now() + timeout;
+        let mut seen = 0;
+        loop {
+            let left = deadline.saturating_duration_since(std::time::Instant::now());
+            let (n, s) = self.latest.wait_newer(seen, left)?;
+            if until(&s) {
+                return Some(s);
+            }
+            seen = n;
+        }
+    }
+
+    /// The next event, waiting up to `timeout`.
+    pub fn next_event(&self, timeout: Duration) -> Option<TimedEvent> {
+        locked(&self.events).recv_timeout(timeout).ok()
+    }
+
+    fn record_command(&self, operator: Option<OperatorId>, command: &str, detail: serde_json::Value) {
+        if let Some((_, sender)) = locked(&self.recorder).as_ref() {
+            let command = json!({ "command": command, "operator": operator, "detail": detail });
+            // The recorder's queue is full only when the disk is far behind: the command is
+            // still carried out.
+            let _ = sender.try_send(Record::Command { unix_time_ns: unix_now_ns(), command });
+        }
+    }
+
+    /// Checks the lock, records the command and queues it for the loop.
+    fn send(
+        &self,
+        lock: &LockToken,
+        name: &str,
+        detail: serde_json::Value,
+        command: LoopCommand,
+    ) -> Result<(), ControlError> {
+        let operator = self.access.check(lock)?;
+        self.record_command(Some(operator), name, detail);
+        match self.commands.try_send(command) {
+            Ok(()) => Ok(()),
+            Err(TrySendError::Full(_)) => Err(ControlError::Busy),
+            Err(TrySendError::Disconnected(_)) => Err(ControlError::NotRunning),
+        }
+    }
+
+    /// Switches to idle, master-slave, keyboard, space mouse or animation.
+    pub fn set_mode(&self, lock: &LockToken, mode: Mode) -> Result<(), ControlError> {
+        if matches!(mode, Mode::Automatic | Mode::SelfTest) {
+            return Err(ControlError::WrongMode { command: "set mode", needs: "run or self_test for these modes" });
+        }
+        if mode == Mode::Animation {
+            let q_deg = self.snapshot().ok_or(ControlError::NotRunning)?.slave_deg;
+            // The model starts where the arm is.
+            let start = Trajectory::new(Header::named("animation"), vec![q_deg]);
+            *locked(&self.animation) = Some(Session::new(self.project.clone(), start, None));
+        }
+        self.send(lock, "set_mode", json!({ "mode": mode }), LoopCommand::SetMode(mode))?;
+        self.animating.store(mode == Mode::Animation, Ordering::Release);
+        Ok(())
+    }
+
+    /// Sends trajectories in automatic mode, from where the arm is.
+    pub fn run(&self, lock: &LockToken, items: Vec<RunItem>, options: RunOptions) -> Result<(), ControlError> {
+        self.access.check(lock)?;
+        let start = self.snapshot().ok_or(ControlError::NotRunning)?.slave_deg;
+        let names: Vec<&str> = items.iter().map(|i| i.name.as_str()).collect();
+        let detail = json!({ "trajectories": names, "speed_percent": options.speed_percent });
+        let run = prepare(self.project.robot(), items, options, start)?;
+        self.animating.store(false, Ordering::Release);
+        self.send(lock, "run", detail, LoopCommand::Run(run))
+    }
+
+    /// One jog step: the arm's in keyboard mode, the model's in animation.
+    pub fn jog(&self, lock: &LockToken, jog: Jog) -> Result<(), ControlError> {
+        if !self.animating.load(Ordering::Acquire) {
+            return self.send(lock, "jog", json!(jog), LoopCommand::Jog(jog));
+        }
+        let operator = self.access.check(lock)?;
+        self.record_command(Some(operator), "jog model", json!(jog));
+        let mut animation = locked(&self.animation);
+        let session = animation.as_mut().ok_or(ControlError::WrongMode { command: "jog", needs: "a mode" })?;
+        let mut state: JogState = *session.jog_state();
+        let step = match jog {
+            Jog::Joint { joint, step_deg } => {
+                (state.space, state.axis, state.joint_step_deg) = (Space::Joint, joint, step_deg.abs());
+                step_deg
+            }
+            Jog::Cartesian { axis, step, frame } => {
+                (state.space, state.axis, state.frame) = (Space::Cartesian, axis, frame);
+                if axis < 3 {
+                    state.linear_step_mm = step.abs();
+                } else {
+                    state.angular_step_deg = step.abs();
+                }
+                step
+            }
+        };
+        let bad = |e: trajeto_sim::SimError| ControlError::BadFile { path: "animation".into(), problem: e.to_string() };
+        session.set_jog(state).map_err(bad)?;
+        session.jog(step).map_err(bad)
+    }
+
+    /// The animation's model, while in animation mode.
+    pub fn animation(&self) -> Option<trajeto_sim::Snapshot> {
+        locked(&self.animation).as_ref().filter(|_| self.animating.load(Ordering::Acquire)).map(Session::snapshot)
+    }
+
+    /// A Cartesian velocity for the space-mouse mode (a space mouse or a gamepad).
+    pub fn velocity(&self, lock: &LockToken, velocity: Velocity) -> Result<(), ControlError> {
+        self.send(lock, "velocity", json!(velocity), LoopCommand::Velocity(velocity))
+    }
+
+    /// Opens, closes or rotates the gripper (keyboard mode).
+    pub fn gripper(&self, lock: &LockToken, action: GripperAction) -> Result<(), ControlError> {
+        self.send(lock, "gripper", json!(action), LoopCommand::Gripper(action))
+    }
+
+    /// Starts the hardware self-test; its report comes as an event.
+    pub fn self_test(&self, lock: &LockToken, options: SelfTestOptions) -> Result<(), ControlError> {
+        self.animating.store(false, Ordering::Release);
+        self.send(lock, "self_test", json!(options), LoopCommand::SelfTest(Box::new(SelfTest::new(options))))
+    }
+
+    pub fn set_calibration(&self, lock: &LockToken, calibration: Calibration) -> Result<(), ControlError> {
+        calibration.validate()?;
+        self.send(lock, "set_calibration", json!(calibration), LoopCommand::SetCalibration(Box::new(calibration)))
+    }
+
+    pub fn set_safety(&self, lock: &LockToken, config: SafetyConfig) -> Result<(), ControlError> {
+        config.validate()?;
+        self.send(lock, "set_safety", json!(config), LoopCommand::SetSafety(config))
+    }
+
+    /// Clears a protective stop.
+    pub fn acknowledge(&self, lock: &LockToken) -> Result<(), ControlError> {
+        self.send(lock, "acknowledge", json!(null), LoopCommand::Acknowledge)
+    }
+
+    /// Clears an emergency stop.
+    pub fn reset_emergency(&self, lock: &LockToken) -> Result<(), ControlError> {
+        self.send(lock, "reset_emergency", json!(null), LoopCommand::ResetEmergency)
+    }
+
+    /// Any authenticated operator may stop the arm, lock or not; it takes effect at the next
+    /// cycle, ahead of every queued command.
+    pub fn emergency_stop(&self, operator: &OperatorToken) -> Result<(), ControlError> {
+        let id = self.access.authenticate(operator)?;
+        self.estop.store(true, Ordering::Release);
+        self.record_command(Some(id), "emergency_stop", json!(null));
+        Ok(())
+    }
+
+    /// Starts recording every sample, command, mode change and fault into `path` (MCAP).
+    pub fn start_recording(&self, lock: &LockToken, path: &Path) -> Result<(), ControlError> {
+        self.access.check(lock)?;
+        let mut slot = locked(&self.recorder);
+        if slot.is_some() {
+            return Err(ControlError::WrongMode { command: "start recording", needs: "no recording under way" });
+        }
+        let recorder = Recorder::start(path)?;
+        let own = recorder.sender();
+        let for_loop = recorder.sender();
+        *slot = Some((recorder, own));
+        drop(slot);
+        self.send(lock, "start_recording", json!({ "path": path }), LoopCommand::SetRecorder(Some(for_loop)))
+    }
+
+    /// Ends the recording and closes its file.
+    pub fn stop_recording(&self, lock: &LockToken) -> Result<RecordingSummary, ControlError> {
+        self.send(lock, "stop_recording", json!(null), LoopCommand::SetRecorder(None))?;
+        self.finish_recording()
+    }
+
+    fn finish_recording(&self) -> Result<RecordingSummary, ControlError> {
+        let (recorder, own) = locked(&self.recorder)
+            .take()
+            .ok_or(ControlError::WrongMode { command: "stop recording", needs: "a recording" })?;
+        drop(own);
+        recorder.finish()
+    }
+
+    fn current_deg(&self) -> Result<[f64; DOF], ControlError> {
+        Ok(self.snapshot().ok_or(ControlError::NotRunning)?.slave_deg)
+    }
+
+    fn save(&self, points: Vec<[f64; DOF]>, path: &Path) -> Result<(), ControlError> {
+        let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let trajectory = Trajectory::new(Header::named(name), points);
+        Ok(save_trajectory(&self.project, &trajectory, path, RefStyle::Legacy, &[])?)
+    }
+
+    /// "Grava posição": the arm's position as a one-point `.ref`.
+    pub fn record_position(&self, lock: &LockToken, path: &Path) -> Result<(), ControlError> {
+        self.access.check(lock)?;
+        self.save(vec![self.current_deg()?], path)
+    }
+
+    /// "Grava pontos": appends the arm's position to `path` (made at the first call); the
+    /// number of points it now holds.
+    pub fn record_point(&self, lock: &LockToken, path: &Path) -> Result<usize, ControlError> {
+        self.access.check(lock)?;
+        let mut points = match path.exists() {
+            true => Trajectory::read_ref(path)?.points_deg().to_vec(),
+            false => Vec::new(),
+        };
+        points.push(self.current_deg()?);
+        let n = points.len();
+        self.save(points, path)?;
+        Ok(n)
+    }
+
+    /// "Grava trajetória": from now until [`Supervisor::stop_trajectory`], every change of any
+    /// joint by `min_change_deg` or more.
+    pub fn record_trajectory(&self, lock: &LockToken, path: &Path, min_change_deg: f64) -> Result<(), ControlError> {
+        self.access.check(lock)?;
+        if min_change_deg.is_nan() || min_change_deg <= 0.0 {
+            return Err(ControlError::BadValue { what: "the change", value: min_change_deg, range: "above 0°" });
+        }
+        let mut slot = locked(&self.trajectory);
+        if slot.is_some() {
+            return Err(ControlError::WrongMode {
+                command: "record trajectory",
+                needs: "no trajectory recording under way",
+            });
+        }
+        let stop = Arc::new(AtomicBool::new(false));
+        let (latest, flag) = (self.latest.clone(), stop.clone());
+        let thread = std::thread::Builder::new()
+            .name("trajeto-record-trajectory".into())
+            .spawn(move || {
+                let mut points: Vec<[f64; DOF]> = Vec::new();
+                let mut seen = 0;
+                while !flag.load(Ordering::Acquire) {
+                    let Some((n, s)) = latest.wait_newer(seen, Duration::from_millis(100)) else { continue };
+                    seen = n;
+                    let moved = points.last().is_none_or(|last: &[f64; DOF]| {
+                        (0..DOF).any(|i| (s.slave_deg[i] - last[i]).abs() >= min_change_deg)
+                    });
+                    if moved {
+                        points.push(s.slave_deg);
+                    }
+                }
+                points
+            })
+            .map_err(ControlError::Thread)?;
+        *slot = Some(TrajectoryRecording { path: path.to_path_buf(), stop, thread });
+        Ok(())
+    }
+
+    /// Ends "record trajectory" and writes the file; the number of points.
+    pub fn stop_trajectory(&self, lock: &LockToken) -> Result<usize, ControlError> {
+        self.access.check(lock)?;
+        let recording = locked(&self.trajectory)
+            .take()
+            .ok_or(ControlError::WrongMode { command: "stop trajectory", needs: "a trajectory recording" })?;
+        recording.stop.store(true, Ordering::Release);
+        let points = recording.thread.join().map_err(|_| ControlError::NotRunning)?;
+        let n = points.len();
+        self.save(points, &recording.path)?;
+        Ok(n)
+    }
+
+    /// "Define reta": a straight line of the tool from where joints `from_deg` put it to where
+    /// `to_deg` do, planned by the thesis's generator (collision-checked in the cell), written
+    /// to `path`.
+    pub fn define_line(
+        &self,
+        lock: &LockToken,
+        from_deg: [f64; DOF],
+        to_deg: [f64; DOF],
+        path: &Path,
+    ) -> Result<Trajectory, ControlError> {
+        self.access.check(lock)?;
+        let robot = self.project.robot();
+        let target = robot.tcp_pose(&robot.joints_from_deg(&to_deg)?).to_array();
+        let task = Task {
+            robot: self.project.robot_name().to_string(),
+            start_deg: from_deg,
+            cell: None,
+            parameters: Parameters::default(),
+            segments: vec![Segment::new(target, PathKind::Linear)],
+            joint_limits: Default::default(),
+        };
+        let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        let planned = plan_task(
+            &self.project,
+            &task,
+            &PlanOptions::default(),
+            DEFAULT_SAFETY_MM,
+            Engine::Thesis,
+            &name,
+            &mut Job::unattended(),
+        )?;
+        if let Some(failure) = &planned.plan.failure {
+            return Err(ControlError::Unplanned { reason: failure.cause.to_string() });
+        }
+        save_trajectory(&self.project, &planned.trajectory, path, RefStyle::Legacy, &[])?;
+        Ok(planned.trajectory)
+    }
+
+    /// Stops the loop (its last write drops every line, as the board's watchdog would), ends
+    /// any recording, and gives the last snapshot.
+    pub fn shutdown(&self) -> Option<Snapshot> {
+        let thread = locked(&self.thread).take()?;
+        let _ = self.commands.send(LoopCommand::Shutdown);
+        let _ = thread.join();
+        if locked(&self.recorder).is_some() {
+            let _ = self.finish_recording();
+        }
+        if let Some(recording) = locked(&self.trajectory).take() {
+            recording.stop.store(true, Ordering::Release);
+            let _ = recording.thread.join();
+        }
+        self.snapshot()
+    }
+}
+
+impl Drop for Supervisor {
+    fn drop(&mut self) {
+        self.shutdown();
+    }
+}
