@@ -222,7 +222,7 @@ mod tests {
 
     #[test]
     fn one_holder_at_a_time_and_the_lock_lapses_without_heartbeats() {
-        let access = AccessControl::new(Duration::from_millis(50));
+        let access = AccessControl::new(Duration::from_millis(300));
         let ana = access.add_operator("ana").unwrap();
         let rui = access.add_operator("rui").unwrap();
         assert!(access.add_operator("ana").is_err());
@@ -233,11 +233,11 @@ mod tests {
         assert!(matches!(&e, ControlError::LockHeld { holder } if holder == "ana"), "{e:?}");
         assert_eq!(e.kind(), trajeto_io::ErrorKind::Conflict);
         for _ in 0..4 {
-            std::thread::sleep(Duration::from_millis(20));
+            std::thread::sleep(Duration::from_millis(100));
             access.heartbeat(&lock).unwrap();
         }
         assert!(access.holder().unwrap().alive);
-        std::thread::sleep(Duration::from_millis(80));
+        std::thread::sleep(Duration::from_millis(400));
         assert!(!access.holder().unwrap().alive);
         assert!(matches!(access.heartbeat(&lock), Err(ControlError::NotHolder)));
         let taken = access.acquire(&rui).unwrap();

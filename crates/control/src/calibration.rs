@@ -189,6 +189,15 @@ impl CalibrationWizard {
         Self { base, marks_deg, readings: [[None; 2]; DOF], done: 0 }
     }
 
+    /// Marks of the cell's own (`[lower, upper]` per joint, deg), such as its mechanical
+    /// stops or a fixture's notches.
+    pub fn with_marks(base: Calibration, marks_deg: [[f64; 2]; DOF]) -> Result<Self, ControlError> {
+        if marks_deg.iter().flatten().any(|m| !m.is_finite()) || marks_deg.iter().any(|[lo, hi]| lo == hi) {
+            return Err(ControlError::Calibration { problem: "each joint needs two different, finite marks".into() });
+        }
+        Ok(Self { base, marks_deg, readings: [[None; 2]; DOF], done: 0 })
+    }
+
     /// The marks, deg: `[lower, upper]` per joint.
     pub fn marks_deg(&self) -> &[[f64; 2]; DOF] {
         &self.marks_deg

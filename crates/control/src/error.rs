@@ -55,6 +55,9 @@ pub enum ControlError {
     #[error("{command} needs {needs}")]
     WrongMode { command: &'static str, needs: &'static str },
 
+    #[error("the arm was stopped: {reason}")]
+    Stopped { reason: String },
+
     #[error("the line cannot be planned: {reason}")]
     Unplanned { reason: String },
 
@@ -99,6 +102,7 @@ impl ControlError {
             ControlError::NotAuthenticated | ControlError::NotHolder => ErrorKind::Refused,
             ControlError::LockHeld { .. }
             | ControlError::OperatorName { .. }
+            | ControlError::Stopped { .. }
             | ControlError::Busy
             | ControlError::WrongMode { .. } => ErrorKind::Conflict,
             ControlError::Connect { .. } | ControlError::SpaceMouse { .. } => ErrorKind::NotFound,

@@ -15,6 +15,7 @@
 
 pub mod access;
 pub mod baseid;
+mod batch;
 pub mod calibration;
 mod controller;
 mod error;
@@ -29,6 +30,7 @@ pub mod spacemouse;
 pub mod state;
 mod supervisor;
 
+pub use batch::{Connection, run_once, self_test_once};
 pub use error::ControlError;
 pub use latest::Latest;
 pub use modes::{ModeConfig, RunItem, RunOptions};

@@ -42,7 +42,8 @@ pub struct SafetyConfig {
     /// A joint reading that moves more than twice its top speed allows in the time between
     /// two samples, plus this, is a jump, deg. Default 5.
     pub pot_jump_deg: f64,
-    /// A read that took longer than this gives a stale sample, ms. Default 50.
+    /// A read that took longer than this gives a stale sample, ms. Default 120 (a read is two
+    /// requests, each within the board's 50 ms timeout).
     pub max_sample_age_ms: f64,
 }
 
@@ -57,7 +58,7 @@ impl Default for SafetyConfig {
             collision_horizon_s: 0.25,
             pot_range_margin_deg: 10.0,
             pot_jump_deg: 5.0,
-            max_sample_age_ms: 50.0,
+            max_sample_age_ms: 120.0,
         }
     }
 }

@@ -137,6 +137,22 @@ pub enum RunEnd {
     },
     /// Another mode was selected.
     Interrupted,
+    /// The loop would not start it (the arm stopped, or moved since the run was prepared).
+    Refused {
+        reason: &'static str,
+    },
+}
+
+impl RunEnd {
+    /// Why the run did not complete, if it did not.
+    pub fn reason(&self) -> Option<String> {
+        match self {
+            RunEnd::Completed => None,
+            RunEnd::Stopped { reason } => Some(reason.to_string()),
+            RunEnd::Interrupted => Some("another mode was selected".to_string()),
+            RunEnd::Refused { reason } => Some(format!("refused: {reason}")),
+        }
+    }
 }
 
 /// An automatic run's result.

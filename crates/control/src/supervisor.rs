@@ -187,6 +187,19 @@ impl Supervisor {
         }
     }
 
+    /// The A/D voltages averaged over the next `samples` cycles (what a calibration step
+    /// records: one sample holds a count or two of noise).
+    pub fn mean_analog_in(&self, samples: usize) -> Option<[f64; crate::io::ANALOG_INPUTS]> {
+        let mut sum = [0.0; crate::io::ANALOG_INPUTS];
+        let mut seen = self.latest.get().map_or(0, |(n, _)| n);
+        for _ in 0..samples.max(1) {
+            let (n, s) = self.latest.wait_newer(seen, Duration::from_secs(1))?;
+            seen = n;
+            sum.iter_mut().zip(&s.analog_in_v).for_each(|(a, v)| *a += v);
+        }
+        Some(sum.map(|a| a / samples.max(1) as f64))
+    }
+
     /// The next event, waiting up to `timeout`.
     pub fn next_event(&self, timeout: Duration) -> Option<TimedEvent> {
         locked(&self.events).recv_timeout(timeout).ok()

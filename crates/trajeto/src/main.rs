@@ -2,7 +2,8 @@
 //!
 //! Exit codes: 0 success; 1 an error (bad input, unreachable pose, I/O); 2 a usage error;
 //! 3 a plan that stopped before its last segment (the trajectory up to there is written,
-//! marked incomplete); 4 a collision found by `check` or `scene collide`.
+//! marked incomplete); 4 a collision found by `check` or `scene collide`; 5 a `run` the
+//! supervisor stopped; 6 a `selftest` that found a fault.
 
 mod args;
 mod cmd;
@@ -56,6 +57,12 @@ enum Command {
     Scene(cmd::scene::SceneCommand),
     /// Check every point of a trajectory for collisions (exit code 4 when any).
     Check(cmd::check::CheckArgs),
+    /// The virtual Kraft cell as a Modbus TCP device (the supervisor's test rig).
+    Rig(cmd::control::RigArgs),
+    /// Send a trajectory to the arm in automatic mode (exit code 5 when it is stopped).
+    Run(cmd::control::RunArgs),
+    /// The hardware self-test through the loopback (exit code 6 when a channel fails).
+    Selftest(cmd::control::SelfTestArgs),
 }
 
 /// What a command asks the process to exit with, beyond success.
@@ -64,6 +71,8 @@ pub enum Outcome {
     Success,
     Incomplete,
     Collision,
+    Stopped,
+    TestFailed,
 }
 
 fn main() -> ExitCode {
@@ -83,12 +92,17 @@ fn main() -> ExitCode {
         Command::Plot(a) => cmd::plot::run(a, &mut out),
         Command::Scene(c) => cmd::scene::run(c, &mut out),
         Command::Check(a) => cmd::check::run(a, &mut out),
+        Command::Rig(a) => cmd::control::rig(a, &mut out),
+        Command::Run(a) => cmd::control::run(a, &mut out),
+        Command::Selftest(a) => cmd::control::selftest(a, &mut out),
     };
     drop(out);
     match result {
         Ok(Outcome::Success) => ExitCode::SUCCESS,
         Ok(Outcome::Incomplete) => ExitCode::from(3),
         Ok(Outcome::Collision) => ExitCode::from(4),
+        Ok(Outcome::Stopped) => ExitCode::from(5),
+        Ok(Outcome::TestFailed) => ExitCode::from(6),
         Err(e) => {
             #[allow(clippy::print_stderr)]
             {

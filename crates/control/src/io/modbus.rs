@@ -20,8 +20,9 @@ use crate::ControlError;
 /// Timeouts of a [`ModbusBoard`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ModbusOptions {
-    /// Longest wait for one request's answer. Default 20 ms (a loopback or LAN answer takes
-    /// well under a millisecond).
+    /// Longest wait for one request's answer. Default 50 ms (a loopback or LAN answer takes
+    /// well under a millisecond; the margin is for a busy computer, and it bounds how long a
+    /// cut cable goes unnoticed).
     pub request_timeout: Duration,
     /// Longest wait for a connection. Default 200 ms.
     pub connect_timeout: Duration,
@@ -32,7 +33,7 @@ pub struct ModbusOptions {
 impl Default for ModbusOptions {
     fn default() -> Self {
         Self {
-            request_timeout: Duration::from_millis(20),
+            request_timeout: Duration::from_millis(50),
             connect_timeout: Duration::from_millis(200),
             reconnect_interval: Duration::from_millis(250),
         }

@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod check;
+pub mod control;
 pub mod fk;
 pub mod ik;
 pub mod plan;

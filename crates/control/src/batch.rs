@@ -1,0 +1,126 @@
+//! One-shot sessions for a command line: connect to a device, take the control lock as the only
+//! operator, do one thing (run trajectories, the self-test), heartbeat while waiting, disconnect.
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use trajeto_app::Project;
+
+use crate::access::{AccessControl, LockToken};
+use crate::io::{ModbusBoard, ModbusOptions};
+use crate::modes::{RunItem, RunOptions};
+use crate::selftest::{SelfTestOptions, SelfTestReport};
+use crate::state::{Event, Mode, RunEnd, RunSummary};
+use crate::{ControlError, ControllerConfig, Supervisor};
+
+/// How often a one-shot session sends its heartbeat.
+const HEARTBEAT: Duration = Duration::from_millis(100);
+
+/// The device, the robot in its cell, and the controller's settings.
+#[derive(Debug, Clone)]
+pub struct Connection {
+    pub io: SocketAddr,
+    pub options: ModbusOptions,
+    pub project: Project,
+    pub config: ControllerConfig,
+}
+
+impl Connection {
+    /// The device at `io` with a request timeout of `timeout` (the safety layer's sample age
+    /// limit follows it), for `project`'s robot with the default settings at `rate_hz`.
+    pub fn new(io: SocketAddr, timeout: Duration, project: Project, rate_hz: f64) -> Self {
+        let mut config = ControllerConfig { rate_hz, ..ControllerConfig::for_robot(project.robot()) };
+        let age_ms = 2.4 * timeout.as_secs_f64() * 1e3;
+        config.safety.max_sample_age_ms = config.safety.max_sample_age_ms.max(age_ms);
+        let options = ModbusOptions { request_timeout: timeout, ..ModbusOptions::default() };
+        Self { io, options, project, config }
+    }
+}
+
+/// A supervisor whose only operator holds the lock.
+struct Alone {
+    supervisor: Supervisor,
+    lock: LockToken,
+}
+
+impl Alone {
+    fn open(connection: Connection) -> Result<Self, ControlError> {
+        let board = ModbusBoard::connect(connection.io, connection.options)?;
+        let access = AccessControl::new(Duration::from_secs(1));
+        let operator = access.add_operator("command line")?;
+        let lock = access.acquire(&operator)?;
+        let supervisor = Supervisor::start(connection.project, Box::new(board), connection.config, access)?;
+        supervisor.wait_snapshot(0, Duration::from_secs(5)).ok_or(ControlError::NotRunning)?;
+        Ok(Self { supervisor, lock })
+    }
+
+    /// Waits (heartbeating) for the first event `pick` takes, at most `timeout`.
+    fn wait_for<T>(&self, timeout: Duration, mut pick: impl FnMut(&Event) -> Option<T>) -> Result<T, ControlError> {
+        let deadline = Instant::now() + timeout;
+        while Instant::now() < deadline {
+            self.supervisor.access().heartbeat(&self.lock)?;
+            if let Some(found) = self.supervisor.next_event(HEARTBEAT).and_then(|e| pick(&e.event)) {
+                return Ok(found);
+            }
+        }
+        Err(ControlError::NotRunning)
+    }
+}
+
+/// Sends `items` in automatic mode and waits for the end of the run (recording it into
+/// `record` if given). A run the loop refuses ends as stopped, with the refusal's reason.
+pub fn run_once(
+    connection: Connection,
+    items: Vec<RunItem>,
+    options: RunOptions,
+    record: Option<PathBuf>,
+) -> Result<RunSummary, ControlError> {
+    let alone = Alone::open(connection)?;
+    if let Some(path) = &record {
+        alone.supervisor.start_recording(&alone.lock, path)?;
+    }
+    let points = items.iter().map(|i| i.points_deg.len()).sum();
+    let n = items.len();
+    alone.supervisor.run(&alone.lock, items, options)?;
+    // Refused because the arm is stopped: the stop's reason is the run's.
+    let stop = || alone.supervisor.snapshot().and_then(|s| s.stop);
+    let refused = |reason| RunSummary {
+        end: stop().map_or(RunEnd::Refused { reason }, |s| RunEnd::Stopped { reason: s.reason }),
+        points,
+        items: n,
+        max_tracking_error_deg: [0.0; 6],
+        duration_s: 0.0,
+    };
+    // A run lasts as long as its timing says; a day is a bound that only a stuck loop meets.
+    let outcome = alone.wait_for(Duration::from_secs(86_400), |e| match e {
+        Event::RunFinished { summary } => Some(*summary),
+        Event::Refused { command: "run", reason } => Some(refused(reason)),
+        _ => None,
+    })?;
+    if record.is_some() {
+        alone.supervisor.stop_recording(&alone.lock)?;
+    }
+    alone.supervisor.shutdown();
+    Ok(outcome)
+}
+
+/// Runs the hardware self-test and gives its table.
+pub fn self_test_once(connection: Connection, options: SelfTestOptions) -> Result<SelfTestReport, ControlError> {
+    let alone = Alone::open(connection)?;
+    alone.supervisor.self_test(&alone.lock, options)?;
+    // A stop before the test began (a broken channel's, say) is what the test looks into; one
+    // after it began ends it.
+    let mut began = false;
+    let report = alone.wait_for(Duration::from_secs(60), |e| match e {
+        Event::ModeChanged { to: Mode::SelfTest, .. } => {
+            began = true;
+            None
+        }
+        Event::Stopped { stop } if began => Some(Err(ControlError::Stopped { reason: stop.reason.to_string() })),
+        Event::SelfTestFinished { report } => Some(Ok(*report)),
+        _ => None,
+    })??;
+    alone.supervisor.shutdown();
+    Ok(report)
+}
