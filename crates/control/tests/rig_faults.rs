@@ -66,7 +66,8 @@ fn a_stuck_potentiometer_is_a_following_error() {
 
 #[test]
 fn a_dropped_link_stops_the_arm_and_the_rigs_watchdog_drops_every_coil() {
-    let bench = Bench::start(&["link-drop-after=1.5"]);
+    let rig = trajeto_control::rig::RigConfig { watchdog_ms: 500, ..rig_config(&["link-drop-after=1.5"]) };
+    let bench = Bench::with(rig, project(None), ControllerConfig::for_robot(&kraft()));
     keyboard(&bench);
     bench.supervisor.jog(&bench.lock, Jog::Joint { joint: 0, step_deg: 40.0 }).unwrap();
     let moving = bench.wait(2.0, |s| s.stop.is_some() || bench.rig.state().link_dropped);

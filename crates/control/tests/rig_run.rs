@@ -217,3 +217,92 @@ fn a_recorded_run_reads_back() {
     assert!(times.windows(2).all(|w| w[0] < w[1]), "one state per cycle, in order");
     assert!(topics.contains_key("/cmk/command") && topics.contains_key("/cmk/mode"), "{:?}", topics.keys());
 }
+
+#[test]
+fn the_space_mouse_velocity_moves_the_tool_until_it_stops_coming() {
+    let bench = Bench::start(&[]);
+    bench.supervisor.set_mode(&bench.lock, Mode::SpaceMouse).unwrap();
+    let start = bench.wait(2.0, |s| s.status == ModeStatus::SpaceMouse);
+    let up = trajeto_control::state::Velocity {
+        linear_mm_s: [0.0, 0.0, 50.0],
+        angular_deg_s: [0.0; 3],
+        frame: trajeto_sim::JogFrame::World,
+    };
+    let began = std::time::Instant::now();
+    while began.elapsed() < Duration::from_secs(1) {
+        bench.supervisor.velocity(&bench.lock, up).unwrap();
+        bench.hold(0.05);
+    }
+    // The dead man's timer: no more commands, no more motion (of the true arm: the measured
+    // pose carries the potentiometers' noise, a few tenths of a degree).
+    bench.hold(1.0);
+    let a = bench.supervisor.snapshot().unwrap();
+    let tcp_z = || kraft().tcp_pose(&bench.rig.state().slave_deg.map(f64::to_radians)).position_mm.z;
+    let still = tcp_z();
+    bench.hold(0.3);
+    let rose = a.tcp[2] - start.tcp[2];
+    assert!((35.0..65.0).contains(&rose), "rose {rose} mm");
+    assert!((tcp_z() - still).abs() < 0.5, "still after the timeout");
+    assert!((a.tcp[0] - start.tcp[0]).abs() < 2.0 && (a.tcp[1] - start.tcp[1]).abs() < 2.0);
+}
+
+#[test]
+fn animation_moves_the_model_and_never_the_arm() {
+    let bench = Bench::start(&[]);
+    bench.supervisor.set_mode(&bench.lock, Mode::Animation).unwrap();
+    bench.wait(2.0, |s| s.status == ModeStatus::Animation);
+    let arm = bench.rig.state().slave_deg;
+    let model = bench.supervisor.animation().unwrap().joints_deg;
+    bench.supervisor.jog(&bench.lock, Jog::Joint { joint: 0, step_deg: 15.0 }).unwrap();
+    let frame = trajeto_sim::JogFrame::World;
+    bench.supervisor.jog(&bench.lock, Jog::Cartesian { axis: 2, step: -20.0, frame }).unwrap();
+    bench.hold(0.5);
+    let moved = bench.supervisor.animation().unwrap().joints_deg;
+    assert!((moved[0] - model[0] - 15.0).abs() < 1e-6, "{moved:?}");
+    let truth = bench.rig.state().slave_deg;
+    for i in 0..6 {
+        assert!((truth[i] - arm[i]).abs() < 0.1, "J{} of the arm moved", i + 1);
+    }
+    // Back in keyboard mode, the same jog moves the arm.
+    bench.supervisor.set_mode(&bench.lock, Mode::Keyboard).unwrap();
+    bench.wait(2.0, |s| s.status == ModeStatus::Keyboard);
+    bench.supervisor.jog(&bench.lock, Jog::Joint { joint: 0, step_deg: 15.0 }).unwrap();
+    bench.wait(3.0, |s| (s.slave_deg[0] - arm[0] - 15.0).abs() < 0.5);
+}
+
+#[test]
+fn positions_points_trajectories_and_lines_are_recorded_to_ref_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let bench = Bench::start(&[]);
+    bench.supervisor.set_mode(&bench.lock, Mode::Keyboard).unwrap();
+    bench.wait(2.0, |s| s.status == ModeStatus::Keyboard);
+    let a = dir.path().join("a.ref");
+    bench.supervisor.record_position(&bench.lock, &a).unwrap();
+    let points = dir.path().join("points.ref");
+    assert_eq!(bench.supervisor.record_point(&bench.lock, &points).unwrap(), 1);
+    let path = dir.path().join("moves.ref");
+    bench.supervisor.record_trajectory(&bench.lock, &path, 0.5).unwrap();
+    let frame = trajeto_sim::JogFrame::World;
+    bench.supervisor.jog(&bench.lock, Jog::Cartesian { axis: 1, step: 60.0, frame }).unwrap();
+    let there = bench.wait(4.0, |s| (s.reference_deg[0] - s.slave_deg[0]).abs() < 0.05 && s.slave_deg[0] > 3.0);
+    assert!(bench.supervisor.stop_trajectory(&bench.lock).unwrap() > 5);
+    assert_eq!(bench.supervisor.record_point(&bench.lock, &points).unwrap(), 2);
+    let b = dir.path().join("b.ref");
+    bench.supervisor.record_position(&bench.lock, &b).unwrap();
+
+    let first = Trajectory::read_ref(&a).unwrap().points_deg()[0];
+    let second = Trajectory::read_ref(&b).unwrap().points_deg()[0];
+    assert_eq!(Trajectory::read_ref(&points).unwrap().len(), 2);
+    assert!(Trajectory::read_ref(&path).unwrap().len() > 5);
+    let line = dir.path().join("line.ref");
+    let planned = bench.supervisor.define_line(&bench.lock, first, second, &line).unwrap();
+    let robot = kraft();
+    let reached = robot.tcp_pose(&planned.points_deg().last().unwrap().map(f64::to_radians)).position_mm;
+    let goal = robot.tcp_pose(&second.map(f64::to_radians)).position_mm;
+    assert!((reached - goal).norm() < 1.0, "{reached:?} vs {goal:?}");
+    // Both are single noisy samples of the same resting arm: a few tenths of a degree apart.
+    assert!((there.tcp[1] - goal.y).abs() < 8.0);
+    let saved = Trajectory::read_ref(&line).unwrap();
+    assert_eq!(saved.len(), planned.len());
+    assert_eq!(saved.header.actuation_module.as_deref(), Some("kraft"), "the file names its robot");
+}

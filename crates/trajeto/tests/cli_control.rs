@@ -28,7 +28,8 @@ fn py(script: &str, args: &[&str]) -> Output {
     Command::new(python()).arg(script).args(args).output().expect("python runs")
 }
 
-/// A `trajeto rig` process on a free port, killed when dropped (and bounded in time anyway).
+/// A `trajeto rig` process on a free port, killed when dropped (and bounded in time anyway);
+/// its watchdog is four times the default, as the link timeout below.
 struct RigProcess {
     child: Child,
     address: String,
@@ -36,7 +37,7 @@ struct RigProcess {
 
 impl RigProcess {
     fn start(faults: &[&str]) -> Self {
-        let mut args = vec!["rig", "--bind", "127.0.0.1:0", "--duration", "60"];
+        let mut args = vec!["rig", "--bind", "127.0.0.1:0", "--duration", "60", "--watchdog-ms", "2000"];
         for f in faults {
             args.extend(["--fault", f]);
         }
@@ -59,7 +60,7 @@ impl RigProcess {
 
 /// The Modbus timeout of these tests, ms: the tests share two cores with others, and a
 /// late-scheduled thread must not pass for a cut cable.
-const IO_TIMEOUT_MS: &str = "200";
+const IO_TIMEOUT_MS: &str = "400";
 
 /// `trajeto ARGS… --io URL --io-timeout-ms …` in `dir`.
 fn cli(dir: &Path, args: &[&str], url: &str) -> Output {

@@ -22,7 +22,7 @@ use trajeto_scene::Cell;
 pub const HEARTBEAT: Duration = Duration::from_millis(100);
 pub const HEARTBEAT_TIMEOUT: Duration = Duration::from_millis(800);
 /// The Modbus request timeout of the tests.
-pub const LINK_TIMEOUT: Duration = Duration::from_millis(100);
+pub const LINK_TIMEOUT: Duration = Duration::from_millis(250);
 
 pub fn kraft() -> Robot {
     Robot::builtin("kraft").unwrap()
@@ -42,8 +42,11 @@ pub fn project(cell_toml: Option<&str>) -> Project {
     Project::new(Arc::new(Disk::unbounded()), "kraft", robot, cell)
 }
 
+/// The rig with `faults`; its watchdog four times the default, as the link's timeouts (the
+/// watchdog's own test sets it back).
 pub fn rig_config(faults: &[&str]) -> RigConfig {
     let mut config = RigConfig::for_robot(&kraft());
+    config.watchdog_ms = 2000;
     config.faults = faults.iter().map(|f| f.parse::<Fault>().unwrap()).collect();
     config
 }
@@ -88,7 +91,7 @@ impl Bench {
     }
 
     /// The tests share two cores with other tests (and, on a developer's machine, with
-    /// builds): the link's timeouts are five times the defaults, so that a late-scheduled
+    /// builds): the link's timeouts are five times the default, so that a late-scheduled
     /// thread is not taken for a cut cable. The fault tests' bounds allow for them.
     pub fn with(rig: RigConfig, project: Project, mut config: ControllerConfig) -> Self {
         let permit = Permit::take();
