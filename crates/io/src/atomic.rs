@@ -95,7 +95,7 @@ impl Staged {
                         std::fs::metadata(&destination).map(|m| m.permissions().mode() & 0o7777).unwrap_or(0o666);
                     builder.permissions(std::fs::Permissions::from_mode(mode));
                 }
-                let temporary = builder.tempfile_in(directory).map_err(err)?;
+                let temporary = builder.tempfile_in(directory).map_err(|e| err(without_temporary_name(e)))?;
                 let mut out = BufWriter::with_capacity(1 << 16, temporary);
                 write(&mut out).map_err(err)?;
                 let file = out.into_inner().map_err(|e| err(e.into_error()))?;
@@ -123,6 +123,16 @@ impl Staged {
                 file.flush().map_err(err)
             }
         }
+    }
+}
+
+/// The cause of a failure to create a temporary file, without the temporary's name that
+/// `tempfile` appends to it (` at path "…"`): the user named the output, not the temporary.
+fn without_temporary_name(e: io::Error) -> io::Error {
+    let text = e.to_string();
+    match text.rfind(" at path \"") {
+        Some(end) => io::Error::new(e.kind(), &text[..end]),
+        None => e,
     }
 }
 
@@ -246,6 +256,16 @@ mod tests {
         write_atomically(&dir.path().join("a.txt"), |w| w.write_all(b"x")).unwrap();
         assert!(!stale.exists());
         assert!(live.exists() && foreign.exists());
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn an_unwritable_directory_is_reported_under_the_output_s_name() {
+        // sysfs refuses new files even to root.
+        let e = write_atomically(Path::new("/sys/x.ref"), |w| w.write_all(b"x")).unwrap_err();
+        let text = crate::message_chain(&e);
+        assert!(text.starts_with("/sys/x.ref: cannot write: "), "{text}");
+        assert!(!text.contains(TEMPORARY_MARK) && !text.contains(".tmp"), "{text}");
     }
 
     #[test]

@@ -34,14 +34,34 @@ impl LineIndex {
 /// message may quote a key or value of the input).
 pub fn toml_problem(text: &str, error: &toml::de::Error) -> (usize, usize, String) {
     let (line, column) = error.span().map_or((1, 1), |s| LineIndex::new(text).line_column(text, s.start));
-    let message = error.message().trim_end();
-    let short: String = message.chars().take(MESSAGE_CHARS).collect();
-    let message = if short.len() < message.len() { format!("{short}…") } else { short };
-    (line, column, message)
+    (line, column, short_message(error.message()))
 }
 
 /// Longest message quoted from a parser, characters.
 const MESSAGE_CHARS: usize = 300;
+
+/// A parser's message (TOML, JSON) cut to 300 characters, with `…` when cut, and with control
+/// characters escaped: such a message may quote the input, which may be a 1 MiB token.
+pub fn short_message(message: &str) -> String {
+    cut(message.trim_end(), MESSAGE_CHARS)
+}
+
+/// A number as an error message shows it: as Rust writes it for everyday magnitudes, in
+/// exponent form beyond them (`1e308`, not 309 digits). A precision is kept
+/// (`{:.4}` of `Short(1.5)` is `1.5000`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Short(pub f64);
+
+impl std::fmt::Display for Short {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let magnitude = self.0.abs();
+        if self.0 == 0.0 || !self.0.is_finite() || (1e-6..1e9).contains(&magnitude) {
+            std::fmt::Display::fmt(&self.0, f)
+        } else {
+            std::fmt::LowerExp::fmt(&self.0, f)
+        }
+    }
+}
 
 /// UTF-8 text, or [`FileError::NotText`] naming the line of the first bad byte.
 pub fn decode_utf8(bytes: Vec<u8>, path: &Path) -> Result<String, FileError> {
@@ -66,9 +86,14 @@ const EXCERPT_CHARS: usize = 40;
 /// as `\u{…}`, and at most 40 characters, with `…` when cut. A message never carries a whole
 /// line of a file that may not be what it was expected to be.
 pub fn excerpt(token: &str) -> String {
+    cut(token, EXCERPT_CHARS)
+}
+
+/// At most `limit` characters of `text`, `…` when cut, control characters escaped.
+fn cut(text: &str, limit: usize) -> String {
     let mut out = String::new();
-    for (count, c) in token.chars().enumerate() {
-        if count == EXCERPT_CHARS {
+    for (count, c) in text.chars().enumerate() {
+        if count == limit {
             out.push('…');
             break;
         }
@@ -120,6 +145,21 @@ mod tests {
         let e = excerpt(&long);
         assert_eq!(e.chars().count(), 41);
         assert!(e.ends_with('…'));
+    }
+
+    #[test]
+    fn messages_and_numbers_are_short() {
+        let long = format!("invalid type: string \"{}\"", "x".repeat(1 << 20));
+        let m = short_message(&long);
+        assert_eq!(m.chars().count(), MESSAGE_CHARS + 1);
+        assert_eq!(short_message("a\u{1b}[2J\nb"), "a\\u{1b}[2J\\u{a}b");
+        assert_eq!(Short(1e308).to_string(), "1e308");
+        assert_eq!(Short(-1e308).to_string(), "-1e308");
+        assert_eq!(Short(1e-320).to_string(), "1e-320");
+        assert_eq!(Short(1500.25).to_string(), "1500.25");
+        assert_eq!(format!("{:.4}", Short(-16.5)), "-16.5000");
+        assert_eq!(format!("{:.4}", Short(1e300)), "1.0000e300");
+        assert_eq!(Short(f64::NAN).to_string(), "NaN");
     }
 
     #[test]

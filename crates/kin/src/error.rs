@@ -37,7 +37,7 @@ pub enum KinError {
     NotAPose { problem: PoseProblem },
 
     /// A joint value lies outside its limits (1-based joint).
-    #[error("joint {joint} = {value_deg:.4}° is outside its limits [{min_deg}°, {max_deg}°]")]
+    #[error("joint {joint} = {:.4}° is outside its limits [{min_deg}°, {max_deg}°]", trajeto_io::Short(*.value_deg))]
     OutOfLimit { joint: usize, value_deg: f64, min_deg: f64, max_deg: f64 },
 
     /// A joint index (0-based) beyond the sixth joint.
@@ -100,7 +100,7 @@ pub enum Invalid {
     ZeroAxis { joint: usize, name: String },
     #[error("two joints are named `{name}`")]
     DuplicateJoint { name: String },
-    #[error("home_deg: joint {joint} = {value_deg}° is outside its limits [{min_deg}°, {max_deg}°]")]
+    #[error("home_deg: joint {joint} = {}° is outside its limits [{min_deg}°, {max_deg}°]", trajeto_io::Short(*.value_deg))]
     HomeOutOfLimits { joint: usize, value_deg: f64, min_deg: f64, max_deg: f64 },
     #[error("at least one [[point]] (the base origin) is required")]
     NoPoints,

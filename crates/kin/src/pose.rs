@@ -23,7 +23,7 @@ pub const ROTATION_TOLERANCE: f64 = 1e-6;
 pub enum PoseProblem {
     #[error("a value is not a finite number")]
     NotFinite,
-    #[error("a coordinate is {value_mm} mm, beyond ±{MAX_COORDINATE_MM} mm")]
+    #[error("a coordinate is {} mm, beyond ±{MAX_COORDINATE_MM} mm", trajeto_io::Short(*.value_mm))]
     TooFar { value_mm: f64 },
     #[error("the rotation block is not orthonormal (RᵀR differs from I by {deviation:.3e})")]
     NotOrthonormal { deviation: f64 },

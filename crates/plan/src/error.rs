@@ -1,6 +1,6 @@
 //! The error of the planning crate, and the problems it reports.
 
-use trajeto_io::{ErrorKind, FileError};
+use trajeto_io::{ErrorKind, FileError, Short};
 use trajeto_kin::KinError;
 use trajeto_scene::SceneError;
 
@@ -106,7 +106,7 @@ impl std::fmt::Display for Place {
 pub enum TaskProblem {
     #[error("the task has no [[segment]]")]
     NoSegments,
-    #[error("`{field}` = {value} is out of range: {range}")]
+    #[error("`{field}` = {} is out of range: {range}", Short(*.value))]
     OutOfRange { field: &'static str, value: f64, range: &'static str },
     #[error("`{field}` holds a value that is not a finite number")]
     NotFinite { field: &'static str },

@@ -36,7 +36,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Deserializer, Serialize};
-use trajeto_io::{Disk, Source, TEXT_FILE_LIMIT, decode_utf8, parent_dir, toml_problem};
+use trajeto_io::{Disk, Source, TEXT_FILE_LIMIT, decode_utf8, toml_problem};
 use trajeto_kin::{MAX_COORDINATE_MM, Pose, Robot};
 
 use crate::error::{Place, TaskProblem};
@@ -238,7 +238,8 @@ impl Task {
     pub fn load_from(source: &dyn Source, path: &Path) -> Result<Task, PlanError> {
         let text = decode_utf8(source.read(path, TEXT_FILE_LIMIT)?, path)?;
         let mut task = Self::from_toml_str(&text, &path.display().to_string())?;
-        let dir = parent_dir(path);
+        // A bare task name's parent is "": its files keep their names as written, not `./…`.
+        let dir = path.parent().unwrap_or(Path::new(""));
         if Robot::names_a_file(&task.robot) && Path::new(&task.robot).is_relative() {
             task.robot = dir.join(&task.robot).display().to_string();
         }

@@ -1,6 +1,6 @@
 //! The errors of the scene crate.
 
-use trajeto_io::{ErrorKind, FileError};
+use trajeto_io::{ErrorKind, FileError, Short};
 use trajeto_kin::KinError;
 
 /// What can go wrong when reading objects and cells or naming collision tests.
@@ -23,7 +23,7 @@ pub enum SceneError {
     NotANumber { file: String, line: usize, expected: &'static str, found: String },
 
     /// A number outside the range its field allows.
-    #[error("{file}:{line}: {field} = {value} is out of range: {range}")]
+    #[error("{file}:{line}: {field} = {} is out of range: {range}", Short(*.value))]
     OutOfRange { file: String, line: usize, field: &'static str, value: f64, range: &'static str },
 
     /// The first value line is not a primitive's keyword. `found` is quoted only when it
@@ -117,7 +117,7 @@ pub enum CellProblem {
     NestedFile,
     #[error("definition file `{name}` not found")]
     MissingFile { name: String },
-    #[error("`{field}` = {value} is out of range: {range}")]
+    #[error("`{field}` = {} is out of range: {range}", Short(*.value))]
     OutOfRange { field: &'static str, value: f64, range: &'static str },
     #[error("more than {limit} entries (a cell may have at most {limit})")]
     TooManyEntries { limit: usize },

@@ -1,13 +1,19 @@
 //! Arguments several commands share, parsed and checked in one place: clap refuses a bad
 //! value with the valid ones listed, and exits 2.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use clap::Args;
 use clap::builder::{PossibleValuesParser, TypedValueParser};
+use trajeto_app::{AppError, Given, Project};
+use trajeto_io::Disk;
 use trajeto_plan::DEFAULT_SAFETY_MM;
 use trajeto_plan::check::MAX_SAFETY_MM;
+use trajeto_plan::trajectory::Trajectory;
 use trajeto_scene::{CollisionTest, Engine, View};
+
+use crate::error::{CliError, CliResult};
 
 /// The collision engine and safety margin.
 #[derive(Debug, Clone, Args)]
@@ -39,6 +45,22 @@ pub struct RobotChoice {
     /// the trajectory names none (its header names its cell or robot when trajeto planned it).
     #[arg(long, value_name = "NAME|FILE")]
     pub robot: Option<String>,
+}
+
+impl RobotChoice {
+    /// Reads the trajectory at `path` and the project its header names: the cell it names
+    /// (or `cell`, read only when `needs_cell`), with this robot where it names none. A
+    /// trajectory that names no robot, opened without `--robot`, is a usage error.
+    pub fn open(&self, path: &Path, cell: Option<&Path>, needs_cell: bool) -> CliResult<(Trajectory, Project)> {
+        let source = Arc::new(Disk::unbounded());
+        let trajectory = Trajectory::read_ref_from(source.as_ref(), path)?;
+        let given = Given { robot: self.robot.as_deref(), cell, needs_cell };
+        match Project::for_trajectory(source, &trajectory, path, given) {
+            Ok(project) => Ok((trajectory, project)),
+            Err(e @ AppError::NoRobot { .. }) => Err(CliError::usage(format!("{e} with --robot NAME|FILE"))),
+            Err(e) => Err(e.into()),
+        }
+    }
 }
 
 /// A trajectory to read.

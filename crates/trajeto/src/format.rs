@@ -51,8 +51,17 @@ pub fn count(n: usize, thing: &str) -> String {
 pub fn verdict(interval: &CollisionInterval) -> String {
     match (interval.test, interval.min_distance_mm) {
         (CollisionTest::Limits, _) | (_, None) => String::new(),
-        (_, Some(d)) if interval.confirmed => format!("  (exact: contact, {d:.1} mm)"),
-        (_, Some(d)) => format!("  (exact: clear by {d:.1} mm: the envelopes' margin)"),
+        (_, Some(d)) => format!("  ({})", exact_verdict(d, interval.confirmed)),
+    }
+}
+
+/// What the exact geometry says of a contact the thesis's envelopes report: `confirmed`
+/// when the distance is within the safety margin.
+pub fn exact_verdict(distance_mm: f64, confirmed: bool) -> String {
+    if confirmed {
+        format!("exact: contact, {distance_mm:.1} mm")
+    } else {
+        format!("exact: clear by {distance_mm:.1} mm: the envelopes' margin")
     }
 }
 

@@ -1,11 +1,13 @@
 //! Joints and poses from the command line or, in batch mode, from standard input.
 
-use std::io::{BufRead, IsTerminal, Read};
+use std::io::{BufRead, IsTerminal, Read, Write};
 
+use serde::Serialize;
+use trajeto_io::short_message;
 use trajeto_kin::{JointVector, Pose, Robot};
 
 use crate::error::{CliError, CliResult};
-use crate::output::{note, warn};
+use crate::output::{Out, note, warn};
 
 /// Longest line of batch input, bytes: a line without an end (`/dev/zero`) is refused here
 /// instead of filling the memory.
@@ -50,10 +52,18 @@ impl Batch {
     }
 }
 
-/// Calls `each(line_number, line)` for every non-blank line of standard input; an `Err`
-/// from `each` is that line's failure, counted, and the next line is read. Telling a person
-/// at a terminal that input is awaited.
-pub fn for_each_stdin_line(what: &str, mut each: impl FnMut(usize, &str) -> CliResult<bool>) -> CliResult<Batch> {
+/// Answers every non-blank line of standard input with `answer(out, line)`, in order. A line
+/// that `answer` refuses (`Ok(Err(message))`), or that is not UTF-8, is answered in place
+/// with its message (a JSON `{"ok":false,"error":…}` with `json`), and the next line is read;
+/// every message names its line. Reading stops early when the reader of standard output has
+/// gone, and at a line longer than [`MAX_LINE_BYTES`]. A person at a terminal is told that
+/// input is awaited.
+pub fn for_each_stdin_line(
+    what: &str,
+    out: &mut Out,
+    json: bool,
+    mut answer: impl FnMut(&mut Out, &str) -> CliResult<Result<(), String>>,
+) -> CliResult<Batch> {
     let stdin = std::io::stdin();
     if stdin.is_terminal() {
         note(&format!("reading {what} from standard input, one per line (Ctrl-D ends)"));
@@ -62,27 +72,46 @@ pub fn for_each_stdin_line(what: &str, mut each: impl FnMut(usize, &str) -> CliR
     let mut buf = Vec::new();
     let mut batch = Batch::default();
     let mut number = 0;
-    loop {
+    while !out.is_closed() {
         buf.clear();
         let read = (&mut lines).take(MAX_LINE_BYTES + 1).read_until(b'\n', &mut buf)?;
         if read == 0 {
-            return Ok(batch);
+            break;
         }
         number += 1;
         if buf.len() as u64 > MAX_LINE_BYTES {
             return Err(CliError::message(format!("standard input line {number}: longer than {MAX_LINE_BYTES} bytes")));
         }
-        let line = std::str::from_utf8(&buf)
-            .map_err(|_| CliError::message(format!("standard input line {number}: not UTF-8 text")))?
-            .trim();
-        if line.is_empty() {
-            continue;
-        }
+        let answered = match std::str::from_utf8(&buf).map(str::trim) {
+            Ok("") => continue,
+            Ok(line) => answer(out, line)?,
+            Err(_) => Err("not UTF-8 text".to_string()),
+        };
         batch.lines += 1;
-        if !each(number, line)? {
+        if let Err(message) = answered {
             batch.failed += 1;
+            answer_failure(out, json, &format!("line {number}: {}", short_message(&message)))?;
         }
     }
+    Ok(batch)
+}
+
+/// A line that could not be answered, as JSON.
+#[derive(Serialize)]
+struct Failed<'a> {
+    ok: bool,
+    error: &'a str,
+}
+
+/// A batch line's failure, in place of its answer.
+fn answer_failure(out: &mut Out, json: bool, error: &str) -> CliResult<()> {
+    if json {
+        serde_json::to_writer(&mut *out, &Failed { ok: false, error })?;
+        writeln!(out)?;
+    } else {
+        writeln!(out, "error: {error}")?;
+    }
+    Ok(())
 }
 
 /// Whitespace- or comma-separated numbers of a plain batch line.

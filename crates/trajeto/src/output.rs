@@ -16,6 +16,11 @@ impl Out {
         Self { inner: BufWriter::new(io::stdout()), closed: false }
     }
 
+    /// True once the reader of standard output has gone: a batch stops reading its input.
+    pub fn is_closed(&self) -> bool {
+        self.closed
+    }
+
     fn absorb(&mut self, result: io::Result<()>) -> io::Result<()> {
         match result {
             Err(e) if e.kind() == io::ErrorKind::BrokenPipe => {

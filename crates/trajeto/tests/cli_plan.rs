@@ -2,20 +2,8 @@
 //! the report's JSON contract, and bad input (clear message, non-zero exit, no partial file).
 
 mod common;
-
-use std::path::Path;
-
-use common::{assert_fails_with, example, run_in, stdout};
+use common::{assert_fails_with, example, files_in, run_in, stdout};
 use serde_json::Value;
-
-fn files_in(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .expect("dir")
-        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
-}
 
 #[test]
 fn chapter_8_tasks_plan_completely_with_report_esp_and_csv() {

@@ -4,14 +4,12 @@
 
 use std::io::Write;
 use std::path::PathBuf;
-use std::sync::Arc;
 
 use clap::Args;
 use serde::Serialize;
-use trajeto_app::{Given, Project, check, save_trajectory};
-use trajeto_io::Disk;
+use trajeto_app::{check, save_trajectory};
 use trajeto_plan::report::CollisionInterval;
-use trajeto_plan::trajectory::{RefStyle, Trajectory};
+use trajeto_plan::trajectory::RefStyle;
 use trajeto_plan::{CheckOptions, Job};
 use trajeto_scene::CollisionTest;
 
@@ -48,11 +46,8 @@ struct CheckJson<'a> {
 
 pub fn run(args: CheckArgs, out: &mut Out) -> CliResult<Outcome> {
     let path = &args.input.trajectory;
-    let source = Arc::new(Disk::unbounded());
-    let trajectory = Trajectory::read_ref_from(source.as_ref(), path)?;
     let only_limits = args.tests.tests.iter().all(|t| *t == CollisionTest::Limits);
-    let given = Given { robot: args.robot.robot.as_deref(), cell: args.cell.as_deref(), needs_cell: !only_limits };
-    let project = Project::for_trajectory(source, &trajectory, path, given)?;
+    let (trajectory, project) = args.robot.open(path, args.cell.as_deref(), !only_limits)?;
     let options = CheckOptions {
         tests: args.tests.tests.clone(),
         safety_mm: args.tests.margin.safety,

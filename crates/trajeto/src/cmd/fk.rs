@@ -61,13 +61,6 @@ struct FkJson<'a> {
     points: Option<Vec<PointJson<'a>>>,
 }
 
-/// A line that could not be answered.
-#[derive(Serialize)]
-pub struct Failed {
-    pub ok: bool,
-    pub error: String,
-}
-
 pub fn run(args: FkArgs, out: &mut Out) -> CliResult<Outcome> {
     let robot = Robot::load(&args.robot)?;
     if !args.q_deg.is_empty() {
@@ -75,11 +68,10 @@ pub fn run(args: FkArgs, out: &mut Out) -> CliResult<Outcome> {
         write_one(&robot, &q, &args, out)?;
         return Ok(Outcome::Success);
     }
-    let batch = input::for_each_stdin_line("joint angles", |n, line| {
-        let q = parse_line(line).and_then(|q_deg| input::joints(&robot, &q_deg, args.strict, "joints"));
-        match q {
-            Ok(q) => write_one(&robot, &q, &args, out).map(|()| true),
-            Err(error) => answer_failure(out, args.json, &format!("line {n}: {error}")).map(|()| false),
+    let batch = input::for_each_stdin_line("joint angles", out, args.json, |out, line| {
+        match parse_line(line).and_then(|q_deg| input::joints(&robot, &q_deg, args.strict, "joints")) {
+            Ok(q) => write_one(&robot, &q, &args, out).map(Ok),
+            Err(error) => Ok(Err(error)),
         }
     })?;
     batch.outcome()?;
@@ -92,17 +84,6 @@ fn parse_line(line: &str) -> Result<Vec<f64>, String> {
     } else {
         input::numbers(line)
     }
-}
-
-/// A batch line's failure, in place of its answer.
-pub fn answer_failure(out: &mut Out, json: bool, error: &str) -> CliResult<()> {
-    if json {
-        serde_json::to_writer(&mut *out, &Failed { ok: false, error: error.to_string() })?;
-        writeln!(out)?;
-    } else {
-        writeln!(out, "error: {error}")?;
-    }
-    Ok(())
 }
 
 fn write_one(robot: &Robot, q: &JointVector, args: &FkArgs, out: &mut Out) -> CliResult<()> {

@@ -10,7 +10,6 @@ use trajeto_app::{IkAnswer, IkMethod, solve_ik};
 use trajeto_kin::{AnalyticSolution, Elbow, IkOptions, Inverse, JointVector, Pose, Robot, Shoulder, Wrist};
 
 use crate::Outcome;
-use crate::cmd::fk::answer_failure;
 use crate::error::{CliError, CliResult};
 use crate::format;
 use crate::input;
@@ -120,11 +119,10 @@ pub fn run(args: IkArgs, out: &mut Out) -> CliResult<Outcome> {
         write_answer(&robot, &answer, &args, out)?;
         return Ok(Outcome::Success);
     }
-    let batch = input::for_each_stdin_line("targets", |n, line| {
-        let answer = parse_line(&robot, line, &default_seed, args.strict).and_then(|(t, seed)| solve(&t, &seed));
-        match answer {
-            Ok(answer) => write_answer(&robot, &answer, &args, out).map(|()| true),
-            Err(error) => answer_failure(out, args.json, &format!("line {n}: {error}")).map(|()| false),
+    let batch = input::for_each_stdin_line("targets", out, args.json, |out, line| {
+        match parse_line(&robot, line, &default_seed, args.strict).and_then(|(t, seed)| solve(&t, &seed)) {
+            Ok(answer) => write_answer(&robot, &answer, &args, out).map(Ok),
+            Err(error) => Ok(Err(error)),
         }
     })?;
     batch.outcome()?;

@@ -93,10 +93,7 @@ pub fn run(args: PlotArgs, out: &mut Out) -> CliResult<Outcome> {
         (None, false) => joints_figure(&Trajectory::read_ref(&args.input)?, &args.input)?,
         (Some(p), true) => spatial_figure(&SpatialTrace::read_esp(&args.input)?, p, &args.input)?,
         (Some(p), false) => {
-            let source = std::sync::Arc::new(trajeto_io::Disk::unbounded());
-            let t = Trajectory::read_ref_from(source.as_ref(), &args.input)?;
-            let given = trajeto_app::Given { robot: args.robot.robot.as_deref(), cell: None, needs_cell: false };
-            let project = trajeto_app::Project::for_trajectory(source, &t, &args.input, given)?;
+            let (t, project) = args.robot.open(&args.input, None, false)?;
             spatial_figure(&SpatialTrace::of(&t, project.robot()), p, &args.input)?
         }
     };

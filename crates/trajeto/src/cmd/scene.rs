@@ -4,15 +4,18 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand};
+use serde::Serialize;
 use trajeto_app::{Project, is_def, stage_json};
 use trajeto_io::{Disk, Outputs};
 use trajeto_kin::{PoseData, Robot};
-use trajeto_scene::{Drawing, EnvironmentData, RenderOptions, View, collide_objects, read_def};
+use trajeto_scene::{
+    Drawing, Engine, EnvironmentData, ObjectCollision, RenderOptions, View, collide_objects, read_def,
+};
 
 use crate::Outcome;
 use crate::args::{Margin, view};
 use crate::error::{CliError, CliResult};
-use crate::format::count;
+use crate::format::{count, exact_verdict};
 use crate::input;
 use crate::output::Out;
 
@@ -84,6 +87,16 @@ pub struct CollideArgs {
     /// The verdict, the part pairs and the distance as JSON.
     #[arg(long)]
     json: bool,
+}
+
+/// `scene collide --json`: the verdict, and the exact distance where the thesis's engine
+/// reports contact.
+#[derive(Serialize)]
+struct CollideJson<'a> {
+    #[serde(flatten)]
+    result: &'a ObjectCollision,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    exact_distance_mm: Option<f64>,
 }
 
 /// Outputs checked against the input before any work.
@@ -160,9 +173,15 @@ pub fn run(command: SceneCommand, out: &mut Out) -> CliResult<Outcome> {
         }
         SceneCommand::Collide(args) => {
             let (a, b) = (read_def(&args.a)?, read_def(&args.b)?);
-            let result = collide_objects(&a, &b, args.margin.safety, args.margin.engine);
+            let Margin { safety, engine } = args.margin;
+            let result = collide_objects(&a, &b, safety, engine);
+            // Where the conservative envelopes report contact, the exact geometry tells a real
+            // contact from their margin.
+            let exact_distance_mm = (result.collide && engine == Engine::Thesis)
+                .then(|| collide_objects(&a, &b, safety, Engine::Exact).distance_mm)
+                .flatten();
             if args.json {
-                writeln!(out, "{}", serde_json::to_string(&result)?)?;
+                writeln!(out, "{}", serde_json::to_string(&CollideJson { result: &result, exact_distance_mm })?)?;
             } else {
                 if result.collide {
                     writeln!(out, "collide: {}", count(result.pairs.len(), "part pair"))?;
@@ -171,6 +190,9 @@ pub fn run(command: SceneCommand, out: &mut Out) -> CliResult<Outcome> {
                     }
                 } else {
                     writeln!(out, "free")?;
+                }
+                if let Some(d) = exact_distance_mm {
+                    writeln!(out, "{}", exact_verdict(d, d <= safety))?;
                 }
                 if let Some(d) = result.distance_mm {
                     writeln!(out, "minimum distance {d:.3} mm")?;

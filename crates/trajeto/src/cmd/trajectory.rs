@@ -4,11 +4,10 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 use clap::{Args, ValueEnum};
-use trajeto_app::{Given, Project, rebase_links};
-use trajeto_io::{Disk, Outputs};
+use trajeto_app::rebase_links;
+use trajeto_io::Outputs;
 use trajeto_plan::Job;
 use trajeto_plan::interp::{Filter, InterpOptions, filter, interpolate};
 use trajeto_plan::timing::JointLimits;
@@ -36,16 +35,6 @@ fn write(mut t: Trajectory, output: &Path, source: &Path, inputs: &[&Path]) -> C
     outputs.stage(output, |w| file.write(w))?;
     outputs.commit()?;
     Ok(())
-}
-
-/// A trajectory and the project its header names, with `robot` where it names none; the
-/// cell's objects are not read.
-fn open_for_robot(path: &Path, robot: &RobotChoice) -> CliResult<(Trajectory, Project)> {
-    let source = Arc::new(Disk::unbounded());
-    let t = Trajectory::read_ref_from(source.as_ref(), path)?;
-    let given = Given { robot: robot.robot.as_deref(), cell: None, needs_cell: false };
-    let project = Project::for_trajectory(source, &t, path, given)?;
-    Ok((t, project))
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -181,7 +170,7 @@ pub fn spatial(args: SpatialArgs, out: &mut Out) -> CliResult<Outcome> {
     let mut outputs = Outputs::new();
     outputs.input("trajectory", path);
     outputs.claim("spatial trace", &args.output)?;
-    let (t, project) = open_for_robot(path, &args.robot)?;
+    let (t, project) = args.robot.open(path, None, false)?;
     let mut trace = SpatialTrace::of(&t, project.robot());
     rebase_links(&mut trace.header, path, &args.output);
     let file = trace.esp_file(&args.output, RefStyle::Legacy)?;
@@ -203,7 +192,7 @@ pub struct InfoArgs {
 }
 
 pub fn info(args: InfoArgs, out: &mut Out) -> CliResult<Outcome> {
-    let (t, project) = open_for_robot(&args.input.trajectory, &args.robot)?;
+    let (t, project) = args.robot.open(&args.input.trajectory, None, false)?;
     let limits = JointLimits::of(project.robot());
     let info = TrajectoryInfo::of(&t, Some(&limits))?;
     if args.json {
