@@ -61,7 +61,7 @@ pub fn plan_example(dir: &Path, task: &str, out: &str) {
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
-pub fn run(args: &[&str], stdin: &str) -> Output {
+pub fn run(args: &[&str], stdin: impl AsRef<[u8]>) -> Output {
     run_in(&root(), args, stdin)
 }
 
