@@ -1,8 +1,8 @@
-//! The error of the service layer.
+//! The error of the service layer. Names read from files are quoted as short excerpts.
 
 use std::path::PathBuf;
 
-use trajeto_io::{ErrorKind, FileError};
+use trajeto_io::{ErrorKind, FileError, excerpt};
 use trajeto_kin::KinError;
 use trajeto_plan::PlanError;
 use trajeto_scene::SceneError;
@@ -25,7 +25,7 @@ pub enum AppError {
     Plan(#[from] PlanError),
 
     /// A task and its cell name different robots.
-    #[error("{task}: the task's robot is `{task_robot}` but its cell {} is for `{cell_robot}`", cell.display())]
+    #[error("{task}: the task's robot is `{}` but its cell {} is for `{}`", excerpt(.task_robot), cell.display(), excerpt(.cell_robot))]
     RobotMismatch { task: String, task_robot: String, cell: PathBuf, cell_robot: String },
 
     /// The cell a task names could not be read.
@@ -37,7 +37,7 @@ pub enum AppError {
     NoRobot { trajectory: PathBuf },
 
     /// The robot given is not the one the trajectory names.
-    #[error("{}: the trajectory is for robot `{named}`, not `{given}`", trajectory.display())]
+    #[error("{}: the trajectory is for robot `{}`, not `{}`", trajectory.display(), excerpt(.named), excerpt(.given))]
     OtherRobot { trajectory: PathBuf, named: String, given: String },
 
     /// The cell a trajectory's header names could not be read.
@@ -46,7 +46,7 @@ pub enum AppError {
 
     /// The header names a base correction file, which trajeto does not read: checking
     /// without it would check another cell than the one meant.
-    #[error("{}: the header names the base correction `{name}`, which trajeto does not read; give the cell (with its `base`)", trajectory.display())]
+    #[error("{}: the header names the base correction `{}`, which trajeto does not read; give the cell (with its `base`)", trajectory.display(), excerpt(.name))]
     BaseCorrection { trajectory: PathBuf, name: String },
 
     /// A cell that a trajectory's legacy header cannot name.

@@ -11,9 +11,12 @@
 //! - [`LineIndex`], [`excerpt`], [`short_message`] and [`Short`]: positions, short quotes and
 //!   short numbers for error messages.
 //! - [`ErrorKind`]: the kind of every error of the workspace, which a server maps to a status.
+//! - `fuzz` (feature `fuzz`): mutated seeds for the parsers' fuzz tests.
 
 mod atomic;
 mod error;
+#[cfg(feature = "fuzz")]
+pub mod fuzz;
 mod kind;
 mod outputs;
 mod resolve;

@@ -1,6 +1,7 @@
-//! The errors of the kinematics crate.
+//! The errors of the kinematics crate. Names from a description file are quoted as short
+//! excerpts: a file may hold a name of a mebibyte.
 
-use trajeto_io::{ErrorKind, FileError};
+use trajeto_io::{ErrorKind, FileError, excerpt};
 
 use crate::pose::PoseProblem;
 
@@ -9,7 +10,7 @@ use crate::pose::PoseProblem;
 #[non_exhaustive]
 pub enum KinError {
     /// No built-in robot has this name, and no file either.
-    #[error("unknown robot `{name}` (built-in robots: {}; or give a description file)", known.join(", "))]
+    #[error("unknown robot `{}` (built-in robots: {}; or give a description file)", excerpt(.name), known.join(", "))]
     UnknownRobot { name: String, known: Vec<&'static str> },
 
     #[error(transparent)]
@@ -45,7 +46,7 @@ pub enum KinError {
     NoJoint { index: usize },
 
     /// A joint name that the robot does not have.
-    #[error("robot `{robot}` has no joint `{name}` (its joints: {})", valid.join(", "))]
+    #[error("robot `{}` has no joint `{}` (its joints: {})", excerpt(.robot), excerpt(.name), excerpt(&valid.join(", ")))]
     UnknownJoint { robot: String, name: String, valid: Vec<String> },
 
     /// An option outside its range (see the options' `validate`).
@@ -68,7 +69,7 @@ pub enum KinError {
     NoSolutionWithinLimits { outside: usize },
 
     /// The robot has no closed-form inverse.
-    #[error("robot `{robot}` has no analytic inverse kinematics: {reason}; use the numeric method")]
+    #[error("robot `{}` has no analytic inverse kinematics: {reason}; use the numeric method", excerpt(.robot))]
     NoAnalyticSolution { robot: String, reason: NoClosedForm },
 }
 
@@ -90,30 +91,31 @@ pub enum Invalid {
     JointCount { found: usize },
     #[error("`{field}` must be finite numbers")]
     NotFinite { field: &'static str },
-    #[error("joint {joint} `{name}`: `{field}` is not a finite number")]
+    #[error("joint {joint} `{}`: `{field}` is not a finite number", excerpt(.name))]
     JointNotFinite { joint: usize, name: String, field: &'static str },
-    #[error("joint {joint} `{name}`: min {min_deg}° is above max {max_deg}°")]
+    #[error("joint {joint} `{}`: min {min_deg}° is above max {max_deg}°", excerpt(.name))]
     LimitsReversed { joint: usize, name: String, min_deg: f64, max_deg: f64 },
-    #[error("joint {joint} `{name}`: `{field}` must be positive")]
+    #[error("joint {joint} `{}`: `{field}` must be positive", excerpt(.name))]
     NotPositive { joint: usize, name: String, field: &'static str },
-    #[error("joint {joint} `{name}`: `axis` must be a non-zero vector")]
+    #[error("joint {joint} `{}`: `axis` must be a non-zero vector", excerpt(.name))]
     ZeroAxis { joint: usize, name: String },
-    #[error("two joints are named `{name}`")]
+    #[error("two joints are named `{}`", excerpt(.name))]
     DuplicateJoint { name: String },
     #[error("home_deg: joint {joint} = {}° is outside its limits [{min_deg}°, {max_deg}°]", trajeto_io::Short(*.value_deg))]
     HomeOutOfLimits { joint: usize, value_deg: f64, min_deg: f64, max_deg: f64 },
     #[error("at least one [[point]] (the base origin) is required")]
     NoPoints,
-    #[error("point `{point}` needs a parent")]
+    #[error("point `{}` needs a parent", excerpt(.point))]
     PointNeedsParent { point: String },
-    #[error("point `{point}`: parent `{parent}` must be defined before it")]
+    #[error("point `{}`: parent `{}` must be defined before it", excerpt(.point), excerpt(.parent))]
     PointParentUndefined { point: String, parent: String },
-    #[error("point `{point}`: frame {frame} is not in 1..=7")]
+    #[error("point `{}`: frame {frame} is not in 1..=7", excerpt(.point))]
     PointFrame { point: String, frame: usize },
-    #[error("body part of `{link}`: frame {frame} is not in 0..=6")]
+    #[error("body part of `{}`: frame {frame} is not in 0..=6", excerpt(.link))]
     BodyFrame { link: String, frame: usize },
     #[error(
-        "body part of `{link}`: dimensions and surface_mm must be finite and non-negative, pose and probe points finite"
+        "body part of `{}`: dimensions and surface_mm must be finite and non-negative, pose and probe points finite",
+        excerpt(.link)
     )]
     BodyDimension { link: String },
 }

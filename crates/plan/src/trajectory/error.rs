@@ -2,6 +2,8 @@
 
 use std::path::PathBuf;
 
+use trajeto_io::excerpt;
+
 /// A `.ref` or `.esp` file that does not fit the layout, or a trajectory that cannot be
 /// written as one. Lines and columns are 1-based; `column` is the table's column (1 = `R1` or
 /// `X`). Tokens from the file are quoted short.
@@ -39,7 +41,7 @@ pub enum TrajectoryFileError {
     BadMark { file: PathBuf, line: usize, text: String },
 
     /// A header value that could not be read back as itself.
-    #[error("{}: cannot write `{field}` = {value:?}: {reason}", file.display())]
+    #[error("{}: cannot write `{field}` = \"{}\": {reason}", file.display(), excerpt(.value))]
     BadHeaderValue { file: PathBuf, field: &'static str, value: String, reason: &'static str },
 
     /// A point to be written holds NaN or an infinity; `point` is 1-based.
@@ -47,7 +49,7 @@ pub enum TrajectoryFileError {
     NonFiniteValue { file: PathBuf, point: usize, column: usize, value: f64 },
 
     /// A trajectory that names another robot than the one it is used with.
-    #[error("{}: the trajectory is for robot `{named}`, not `{given}`", file.display())]
+    #[error("{}: the trajectory is for robot `{}`, not `{}`", file.display(), excerpt(.named), excerpt(.given))]
     OtherRobot { file: PathBuf, named: String, given: String },
 }
 
