@@ -2,7 +2,7 @@
 //! recursive method elsewhere.
 
 use serde::{Deserialize, Serialize};
-use trajeto_kin::{AnalyticSolution, IkOptions, JointVector, KinError, NoClosedForm, Pose, Robot, pose_error};
+use trajeto_kin::{AnalyticSolution, IkOptions, JointVector, KinError, Pose, Robot, pose_error};
 
 /// Which inverse kinematics answers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -44,8 +44,7 @@ pub fn solve_ik(
         });
     }
     if method != IkMethod::Numeric {
-        let hint = seed[3] + robot.chain().rows[3].theta_offset_rad();
-        match robot.ik_analytic(target, hint) {
+        match robot.ik_analytic(target, seed[3]) {
             Ok(solutions) if all => return Ok(IkAnswer::All(solutions)),
             Ok(_) => {
                 let s = robot.ik_analytic_nearest(target, seed)?;
@@ -68,12 +67,4 @@ pub fn solve_ik(
         orientation_error_deg: s.orientation_error_deg,
         iterations: s.iterations,
     })
-}
-
-/// Why the closed form does not apply to `robot`, if it does not.
-pub fn closed_form_refusal(robot: &Robot) -> Option<NoClosedForm> {
-    match robot.ik_analytic(&robot.tcp_pose(&robot.home()), 0.0) {
-        Err(KinError::NoAnalyticSolution { reason, .. }) => Some(reason),
-        _ => None,
-    }
 }

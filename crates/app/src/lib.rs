@@ -19,7 +19,7 @@ mod planning;
 mod project;
 
 pub use error::AppError;
-pub use ik::{IkAnswer, IkMethod, closed_form_refusal, solve_ik};
+pub use ik::{IkAnswer, IkMethod, solve_ik};
 pub use links::{Given, rebase_links, relative_path};
 pub use planning::{PlanOutputs, Planned, check, plan_task, save_json, save_trajectory, stage_json};
 pub use project::{Project, is_def};

@@ -24,6 +24,8 @@ use crate::{AppError, Project};
 pub struct Given<'a> {
     /// The robot, where the trajectory may not name it (checked against it where it does).
     pub robot: Option<&'a str>,
+    /// A URDF robot's tip link, for the robot given or named (a cell's own `tip` otherwise).
+    pub tip: Option<&'a str>,
     /// A cell file to use instead of the one the header names.
     pub cell: Option<&'a Path>,
     /// False when only the joints are looked at (a `limits` check, the duration): the cell's
@@ -90,8 +92,8 @@ impl Project {
         };
         let robot_name = match (given.robot, named) {
             (Some(given_name), Some(named)) => {
-                let (g, n) =
-                    (Robot::load_from(source.as_ref(), given_name)?, Robot::load_from(source.as_ref(), &named)?);
+                let load = |name: &str| Robot::load_with_tip(source.as_ref(), name, given.tip.or(cell.tip.as_deref()));
+                let (g, n) = (load(given_name)?, load(&named)?);
                 if g.name() != n.name() {
                     return Err(AppError::OtherRobot {
                         trajectory: path.to_path_buf(),
@@ -121,7 +123,7 @@ impl Project {
                 Cell::empty(robot_name.clone())
             };
         }
-        let robot = Robot::load_from(source.as_ref(), &robot_name)?;
+        let robot = Robot::load_with_tip(source.as_ref(), &robot_name, given.tip.or(cell.tip.as_deref()))?;
         Ok(Project::new(source, robot_name, robot, cell))
     }
 

@@ -63,7 +63,7 @@ impl Project {
                 }
                 cell
             }
-            None => Cell::empty(task.robot.clone()),
+            None => Cell { tip: task.tip.clone(), ..Cell::empty(task.robot.clone()) },
         };
         robot.set_mounting(cell.mounting);
         Ok(Self::new(source, task.robot.clone(), robot, cell))

@@ -70,6 +70,19 @@ pub enum KinError {
     /// The robot has no closed-form inverse.
     #[error("robot `{robot}` has no analytic inverse kinematics: {reason}; use the numeric method")]
     NoAnalyticSolution { robot: String, reason: NoClosedForm },
+
+    /// A URDF that does not describe a 6R arm trajeto can take; `file` names it. (Boxed:
+    /// the problems name several links and joints, and every result carries this type.)
+    #[error("{file}: {problem}")]
+    Urdf { file: String, problem: Box<UrdfProblem> },
+
+    /// A robot that cannot be written as a description file.
+    #[error("robot `{robot}` cannot be written as TOML: {message}")]
+    Unwritable { robot: String, message: String },
+
+    /// A tip link was given for a robot that is not a URDF.
+    #[error("`{robot}` is not a URDF: a tip (`{tip}`) chooses a URDF's last link, other robots have none to choose")]
+    TipOfNonUrdf { robot: String, tip: String },
 }
 
 impl KinError {
@@ -102,8 +115,22 @@ pub enum Invalid {
     DuplicateJoint { name: String },
     #[error("home_deg: joint {joint} = {value_deg}° is outside its limits [{min_deg}°, {max_deg}°]")]
     HomeOutOfLimits { joint: usize, value_deg: f64, min_deg: f64, max_deg: f64 },
-    #[error("at least one [[point]] (the base origin) is required")]
-    NoPoints,
+    #[error("joint {joint} `{name}` is a {} but joint 1 is a {}: a chain has one form", form(*.general), form(!*.general))]
+    MixedForms { joint: usize, name: String, general: bool },
+    #[error("`convention` is for DH tables; this chain's joints have `origin` and `axis`")]
+    ConventionOfGeneralChain,
+    #[error("`flange` is for general chains; a DH table's last frame is its flange (use `tool` for a TCP)")]
+    FlangeOfDhTable,
+    #[error("joint {joint} `{name}`: the chain is not a DH table, so it has no DH row to set")]
+    NotADhTable { joint: usize, name: String },
+    #[error("joint {joint} `{name}`: `axis` is not the chain's axis at q = 0, {derived:?}")]
+    AxisDisagrees { joint: usize, name: String, derived: [f64; 3] },
+    #[error(
+        "the points of interest end {distance_mm:.6} mm from the flange (at q = 0 or one of two other \
+         configurations): the local-vector model must describe the same arm as the chain (§4.3; its last \
+         point `{point}` is the flange)"
+    )]
+    PointsMissTheFlange { point: String, distance_mm: f64 },
     #[error("point `{point}` needs a parent")]
     PointNeedsParent { point: String },
     #[error("point `{point}`: parent `{parent}` must be defined before it")]
@@ -118,18 +145,59 @@ pub enum Invalid {
     BodyDimension { link: String },
 }
 
-/// Why a robot has no closed-form inverse kinematics here. Joints are 1-based.
+fn form(general: bool) -> &'static str {
+    if general { "general chain's joint (origin, axis)" } else { "DH row" }
+}
+
+/// Why a robot has no closed-form inverse kinematics here: the closed form needs a
+/// spherical wrist (axes 4, 5 and 6 meeting in one point) and first three axes it can solve.
+/// Axes are 1-based, as the joints; lengths are at q = 0.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum NoClosedForm {
-    #[error("the closed form is written for standard DH tables")]
-    Convention,
-    #[error("joint {joint} has α = {alpha_deg}°, the closed form needs {needed_deg}°")]
-    Twist { joint: usize, alpha_deg: f64, needed_deg: f64 },
-    #[error("joint {joint} has a = {a_mm} mm (an elbow or wrist offset)")]
-    LinkOffset { joint: usize, a_mm: f64 },
-    #[error("joint {joint} has d = {d_mm} mm (a shoulder or wrist offset)")]
-    JointOffset { joint: usize, d_mm: f64 },
-    #[error("the upper arm or the forearm has zero length")]
-    ZeroLink,
+    #[error("axes {first} and {second} are {distance_mm} mm apart")]
+    AxesApart { first: usize, second: usize, distance_mm: f64 },
+    #[error("axes {first} and {second} are parallel and {distance_mm} mm apart")]
+    AxesParallel { first: usize, second: usize, distance_mm: f64 },
+    #[error("axes 4 and 6 cross axis 5 at points {distance_mm} mm apart")]
+    WristNotOnePoint { distance_mm: f64 },
+    #[error("axes 1, 2 and 3 are parallel: the wrist centre cannot leave its plane")]
+    PlanarArm,
+}
+
+/// Why a URDF is refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum UrdfProblem {
+    #[error("not a URDF robot (XML): {message}")]
+    NotXml { message: String },
+    #[error("joint `{joint}`: its {end} link `{link}` does not exist")]
+    MissingLink { joint: String, end: &'static str, link: String },
+    #[error("link `{link}` is the child of two joints, `{first}` and `{second}`")]
+    TwoParents { link: String, first: String, second: String },
+    #[error("the links form no tree with one root (roots: {})", if roots.is_empty() { "none".to_string() } else { roots.join(", ") })]
+    Roots { roots: Vec<String> },
+    #[error("there is no link `{tip}` to end the chain at (links: {})", links.join(", "))]
+    UnknownTip { tip: String, links: Vec<String> },
+    #[error(
+        "links {} are each reached through {joints} movable joints and none is `tool0`: choose the tip (--tip LINK, or tip = \"…\")",
+        candidates.join(", ")
+    )]
+    AmbiguousTip { candidates: Vec<String>, joints: usize },
+    #[error("joint `{joint}` is {kind}: trajeto takes revolute joints only")]
+    NotRevolute { joint: String, kind: &'static str },
+    #[error("joint `{joint}` is continuous without limits: give it <limit lower=… upper=…> or make it revolute")]
+    ContinuousWithoutLimits { joint: String },
+    #[error("joint `{joint}` has no limits: give it <limit lower=… upper=…>")]
+    NoLimits { joint: String },
+    #[error("joint `{joint}` mimics `{leader}`: trajeto takes six independent joints")]
+    Mimic { joint: String, leader: String },
+    #[error("joint `{joint}` has a zero axis")]
+    ZeroAxis { joint: String },
+    #[error("joint `{joint}`: a number is not finite")]
+    NotFinite { joint: String },
+    #[error("joint `{joint}` is a seventh movable joint between `{root}` and `{tip}`: trajeto takes six")]
+    SeventhJoint { joint: String, root: String, tip: String },
+    #[error("only {found} movable joints between `{root}` and `{tip}`: trajeto takes six")]
+    TooFewJoints { found: usize, root: String, tip: String },
 }

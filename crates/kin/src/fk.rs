@@ -1,6 +1,9 @@
 //! Forward kinematics (§4.2.1, Annex I.1): the fast path used by the planner and the inverse
 //! kinematics, and every link frame for drawing and collisions.
 
+use nalgebra::Vector3;
+
+use crate::geometry::Line;
 use crate::{DOF, JointVector, Pose, Robot};
 
 impl Robot {
@@ -25,10 +28,31 @@ impl Robot {
         if self.mounting.tool == Pose::IDENTITY { flange } else { flange.compose(&self.mounting.tool) }
     }
 
-    /// Every link frame in the world: index 0 is the base, index k is frame k (after joint k).
+    /// Every link frame in the world: index 0 is the base, index k is frame k (after joint k;
+    /// frame 6 is the flange).
     pub fn link_frames(&self, q: &JointVector) -> [Pose; DOF + 1] {
-        let mut frames = [self.mounting.base; DOF + 1];
-        self.chain.walk(&self.mounting.base, q, |k, _, after| frames[k + 1] = after.pose());
+        self.link_frames_from(&self.mounting.base, q)
+    }
+
+    /// A sphere that holds every position the TCP can take, in the base frame: its centre on
+    /// joint 1's axis where that comes closest to joint 2's, its radius the sum of the
+    /// distances between consecutive joint axes' points (each fixed in one link), the flange's
+    /// and the tool's. Any chain form.
+    pub fn reach_sphere(&self) -> (Vector3<f64>, f64) {
+        let g = self.chain.zero_geometry();
+        let centre = Line::new(g.points[0], g.axes[0]).foot(&g.points[1]);
+        let links: f64 = g.points[1..].windows(2).map(|p| (p[1] - p[0]).norm()).sum();
+        let radius = (g.points[1] - centre).norm()
+            + links
+            + (g.frames[DOF].position_mm - g.points[DOF - 1]).norm()
+            + self.mounting.tool.position_mm.norm();
+        (centre, radius)
+    }
+
+    /// Every link frame, the base placed at `base`.
+    pub(crate) fn link_frames_from(&self, base: &Pose, q: &JointVector) -> [Pose; DOF + 1] {
+        let mut frames = [*base; DOF + 1];
+        self.chain.walk(base, q, |k, _, after| frames[k + 1] = after.pose());
         frames
     }
 }

@@ -4,7 +4,7 @@
 
 use nalgebra::{Matrix3, Matrix6, Vector3};
 
-use crate::chain::{Convention, dh_transform};
+use crate::chain::{Chain, Convention, dh_transform};
 use crate::{DOF, JointVector, Pose, Robot};
 
 impl Robot {
@@ -28,13 +28,13 @@ impl Robot {
     /// `[p_x n_y − p_y n_x, p_x s_y − p_y s_x, p_x a_y − p_y a_x, n_z, s_z, a_z]` of `U_i`;
     /// for other chains, the world Jacobian turned into the tool frame.
     pub fn jacobian_tool(&self, q: &JointVector) -> Matrix6<f64> {
-        if self.chain.convention != Convention::Standard {
+        let Chain::Dh { convention: Convention::Standard, rows } = &self.chain else {
             return twist_to_frame(&self.tcp_pose(q).rotation) * self.jacobian(q);
-        }
+        };
         let mut u = self.mounting.tool;
         let mut j = Matrix6::zeros();
         for k in (0..DOF).rev() {
-            u = dh_transform(&self.chain.rows[k], q[k]).compose(&u);
+            u = dh_transform(&rows[k], q[k]).compose(&u);
             let (r, p) = (&u.rotation, &u.position_mm);
             for c in 0..3 {
                 // c = 0, 1, 2 picks n, s, a.
@@ -85,14 +85,20 @@ mod tests {
         std::array::from_fn(|i| rng.random_range(robot.joints()[i].min_rad..=robot.joints()[i].max_rad))
     }
 
-    /// The robots the tests below run on: the built-in ones, and the Manutec's table read
-    /// in Craig's convention (a different arm, but a valid one).
+    /// The robots the tests below run on: the built-in ones, the Manutec's table read in
+    /// Craig's convention (a different arm, but a valid one), the random modified-DH arm and
+    /// two general chains from URDF (a KUKA, and the random arm with unaligned axes).
     fn robots_under_test() -> Vec<Robot> {
         let mut robots: Vec<Robot> = Robot::builtin_names().map(|n| Robot::builtin(n).unwrap()).collect();
         let mut craig = Robot::builtin("manutec-r3").unwrap();
-        craig.chain.convention = Convention::Modified;
+        let rows = *craig.chain().dh_rows().unwrap();
+        craig.chain = Chain::Dh { convention: Convention::Modified, rows };
+        craig.refresh_caches();
         craig.name = "manutec-r3 read as modified DH".into();
         robots.push(craig);
+        for file in ["random-mdh.toml", "urdf/kr16_2.urdf", "urdf/random-6r.urdf"] {
+            robots.push(Robot::load(&format!("../../examples/robots/{file}")).unwrap());
+        }
         robots
     }
 

@@ -2,8 +2,11 @@
 
 mod chain;
 mod description;
+mod dh_table;
 mod error;
 mod fk;
+mod generated_body;
+mod geometry;
 pub mod ik;
 mod jacobian;
 mod local_vectors;
@@ -11,10 +14,16 @@ mod number;
 pub mod pinv;
 mod pose;
 mod robot;
+pub mod urdf;
 
-pub use chain::{Chain, Convention, DhRow, dh_transform};
-pub use description::{BodyPartDescription, JointDescription, PointDescription, RobotDescription};
-pub use error::{Invalid, KinError, NoClosedForm};
+pub use chain::{Chain, Convention, DhRow, GeneralChain, GeneralJoint, dh_transform};
+pub use description::{
+    BodyPartDescription, DEFAULT_ACCEL_DEG_S2, DEFAULT_SPEED_DEG_S, JointDescription, JointGeometry, PointDescription,
+    RobotDescription,
+};
+pub use dh_table::{FLANGE_TOLERANCE, FLANGE_TOLERANCE_MM};
+pub use error::{Invalid, KinError, NoClosedForm, UrdfProblem};
+pub use generated_body::RADIUS_FRACTIONS;
 pub use ik::{AnalyticSolution, Configuration, Elbow, IkOptions, IkSolution, Inverse, LimitPolicy, Shoulder, Wrist};
 pub use jacobian::{pose_error, rotation_angle, rotation_error, twist_to_frame};
 pub use number::{Number, PoseData, triple};

@@ -34,7 +34,9 @@ impl Robot {
     }
 
     /// Eq. 4.11: `[MT(7) | O(last)]`, the flange as the local-vector model sees it; it must
-    /// equal [`Robot::flange_pose`]. `MT(7)` is relative to the flange's rotation at q = 0.
+    /// equal [`Robot::flange_pose`] (a description's points are checked for it when it is
+    /// read). `MT(7)` is relative to the flange's rotation at q = 0. Without points of
+    /// interest, the base origin stands for `O(last)`.
     pub fn local_vector_flange_pose(&self, q: &JointVector) -> Pose {
         let mt = self.local_vector_rotations(q);
         let points = self.points_of_interest(q);

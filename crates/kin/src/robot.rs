@@ -15,7 +15,8 @@ use trajeto_io::{Disk, Source, TEXT_FILE_LIMIT, decode_utf8, toml_problem};
 
 use crate::chain::{Chain, DhRow};
 use crate::description::RobotDescription;
-use crate::{DOF, Invalid, JointVector, KinError, Pose};
+use crate::ik::ClosedForm;
+use crate::{DOF, Invalid, JointVector, KinError, NoClosedForm, Pose};
 
 /// One revolute joint: its name, limits and speed. Its geometry is its row of the
 /// [`Chain`].
@@ -101,15 +102,26 @@ pub struct Robot {
     pub(crate) home: JointVector,
     pub(crate) mounting: Mounting,
     /// Axis of each joint at the zero configuration, in the base frame (local-vector model).
+    /// A cache of `chain`.
     pub(crate) axes: [Vector3<f64>; DOF],
-    /// Points of interest O0…, in the order they are computed.
+    /// Points of interest O0…, in the order they are computed; empty when the description
+    /// gives none.
     pub(crate) points: Vec<PointOfInterest>,
     pub(crate) body: Vec<BodyPart>,
-    /// Link pairs that can never touch and are skipped by the self-collision test.
+    /// True when the description gave no body and `body` was generated from the links.
+    pub(crate) body_generated: bool,
+    /// Link pairs that can never touch and are skipped by the self-collision test: the
+    /// description's first, then those of a generated body.
     pub(crate) ignore_pairs: Vec<(String, String)>,
+    /// How many of `ignore_pairs` the description gave.
+    pub(crate) own_ignore_pairs: usize,
+    /// What a reader (a URDF's) left out or assumed, for `robot show`.
+    pub(crate) notes: Vec<String>,
     /// Rotation of the flange (in the base frame) at the zero configuration; the
     /// local-vector model's `MT(7)` is relative to it. A cache of `chain`.
     pub(crate) zero_flange_rotation: Matrix3<f64>,
+    /// The closed-form inverse's geometry, or why there is none. A cache of `chain`.
+    pub(crate) closed_form: Result<ClosedForm, NoClosedForm>,
 }
 
 const BUILTIN: [(&str, &str); 2] = [
@@ -143,22 +155,33 @@ impl Robot {
         Self::from_toml_str(text, &format!("<builtin {name}>"))
     }
 
-    /// A built-in name, or else a description file on disk.
+    /// A built-in name, or else a description file (`.toml`) or URDF (`.urdf`) on disk.
     pub fn load(name_or_path: &str) -> Result<Robot, KinError> {
         Self::load_from(&Disk::unbounded(), name_or_path)
     }
 
-    /// A built-in name, or else a description file read through `source`.
+    /// A built-in name, or else a description file or URDF read through `source`.
     pub fn load_from(source: &dyn Source, name_or_path: &str) -> Result<Robot, KinError> {
-        if Self::is_builtin(name_or_path) {
-            return Self::builtin(name_or_path);
-        }
+        Self::load_with_tip(source, name_or_path, None)
+    }
+
+    /// [`Robot::load_from`], with the URDF's tip link chosen by name instead of by the rule
+    /// of [`crate::urdf`] (the leaf reached through the most movable joints, `tool0` on a
+    /// tie). A tip for anything but a URDF is an error.
+    pub fn load_with_tip(source: &dyn Source, name_or_path: &str, tip: Option<&str>) -> Result<Robot, KinError> {
         let path = Path::new(name_or_path);
-        if !Self::names_a_file(name_or_path) && !source.is_file(path) {
+        let urdf = crate::urdf::is_urdf_path(path);
+        if let Some(tip) = tip.filter(|_| !urdf) {
+            return Err(KinError::TipOfNonUrdf { robot: name_or_path.to_string(), tip: tip.to_string() });
+        }
+        if Self::is_builtin(name_or_path) || (!Self::names_a_file(name_or_path) && !source.is_file(path)) {
             // A bare word that is not a file: the user meant a built-in name.
             return Self::builtin(name_or_path);
         }
         let text = decode_utf8(source.read(path, TEXT_FILE_LIMIT)?, path)?;
+        if urdf {
+            return crate::urdf::robot_from_urdf(&text, name_or_path, tip);
+        }
         Self::from_toml_str(&text, name_or_path)
     }
 
@@ -202,13 +225,32 @@ impl Robot {
         &self.axes
     }
 
-    /// Points of interest O0…, in the order they are computed.
+    /// Points of interest O0…, in the order they are computed; empty when the description
+    /// gives none.
     pub fn points(&self) -> &[PointOfInterest] {
         &self.points
     }
 
     pub fn body(&self) -> &[BodyPart] {
         &self.body
+    }
+
+    /// True when the description gave no body and [`Robot::body`] was generated from the
+    /// links: per link a capsule (cylinders joined by spheres) along the link's offsets, its
+    /// radius a fraction of the arm's size, thinner towards the wrist (see
+    /// [`crate::generated_body`]).
+    pub fn body_generated(&self) -> bool {
+        self.body_generated
+    }
+
+    /// What the reader of the robot's file left out or assumed (a URDF's mesh geometry, say).
+    pub fn notes(&self) -> &[String] {
+        &self.notes
+    }
+
+    /// Why the robot has no closed-form inverse kinematics, if it has none.
+    pub fn closed_form_refusal(&self) -> Option<&NoClosedForm> {
+        self.closed_form.as_ref().err()
     }
 
     /// Link pairs that can never touch and are skipped by the self-collision test.
@@ -265,24 +307,35 @@ impl Robot {
         Ok(())
     }
 
-    /// Replaces joint `index`'s (0-based) row of the chain, e.g. after a calibration; the
-    /// cached zero-configuration flange is recomputed.
+    /// Replaces joint `index`'s (0-based) row of a DH chain, e.g. after a calibration; the
+    /// caches (axes, closed form, a generated body) are recomputed.
     pub fn set_dh_row(&mut self, index: usize, row: DhRow) -> Result<(), KinError> {
         let joint = self.joints.get(index).ok_or(KinError::NoJoint { index })?;
+        let (name, origin) = (joint.name.clone(), format!("robot `{}`", self.name));
         if !row.is_finite() {
-            let name = joint.name.clone();
-            return Err(KinError::Invalid {
-                origin: format!("robot `{}`", self.name),
-                problem: Invalid::JointNotFinite { joint: index + 1, name, field: "DH row" },
-            });
+            let problem = Invalid::JointNotFinite { joint: index + 1, name, field: "DH row" };
+            return Err(KinError::Invalid { origin, problem });
         }
-        self.chain.rows[index] = row;
+        let Chain::Dh { rows, .. } = &mut self.chain else {
+            return Err(KinError::Invalid { origin, problem: Invalid::NotADhTable { joint: index + 1, name } });
+        };
+        rows[index] = row;
         self.refresh_caches();
         Ok(())
     }
 
+    /// Recomputes what is derived from the chain.
     pub(crate) fn refresh_caches(&mut self) {
-        self.zero_flange_rotation = self.base_from_flange(&[0.0; DOF]).rotation;
+        let zero = self.chain.zero_geometry();
+        self.zero_flange_rotation = zero.frames[DOF].rotation;
+        self.axes = zero.axes;
+        self.closed_form = crate::ik::closed_form(&self.chain);
+        if self.body_generated {
+            let (body, pairs) = crate::generated_body::generate(self);
+            self.body = body;
+            self.ignore_pairs.truncate(self.own_ignore_pairs);
+            self.ignore_pairs.extend(pairs);
+        }
     }
 
     /// Checks the count and finiteness of `q_deg` and converts it to radians.
@@ -392,7 +445,7 @@ mod tests {
         assert!(r.set_joint_limits(1, f64::NAN, 1.0).is_err());
         r.set_joint_limits(1, -1.0, 1.0).unwrap();
         assert_eq!(r.joints()[1].min_rad, -1.0);
-        let row = r.chain().rows[5];
+        let row = r.chain().dh_rows().unwrap()[5];
         r.set_dh_row(5, DhRow::new(row.d_mm(), row.a_mm(), row.alpha_rad(), std::f64::consts::FRAC_PI_2)).unwrap();
         assert!((r.zero_flange_rotation() - r.base_from_flange(&[0.0; DOF]).rotation).abs().max() < 1e-15);
         assert!(r.set_dh_row(0, DhRow::new(f64::NAN, 0.0, 0.0, 0.0)).is_err());

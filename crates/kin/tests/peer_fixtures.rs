@@ -50,7 +50,7 @@ fn load(text: &str) -> (Fixture, Robot) {
 fn check_model(fixture: &Fixture, robot: &Robot) {
     assert_eq!(robot.mounting().base, trajeto_kin::Pose::IDENTITY, "{}: base", fixture.robot);
     assert_eq!(robot.mounting().tool, trajeto_kin::Pose::IDENTITY, "{}: tool", fixture.robot);
-    for (i, (joint, dh)) in robot.joints().iter().zip(&robot.chain().rows).enumerate() {
+    for (i, (joint, dh)) in robot.joints().iter().zip(robot.chain().dh_rows().expect("a DH table")).enumerate() {
         assert_eq!(dh.d_mm(), fixture.d_mm[i], "{} joint {}: d", fixture.robot, i + 1);
         assert_eq!(dh.a_mm(), fixture.a_mm[i], "{} joint {}: a", fixture.robot, i + 1);
         assert!(

@@ -16,9 +16,8 @@
 
 use std::time::{Duration, Instant};
 
-use nalgebra::Vector3;
 use serde::Serialize;
-use trajeto_kin::{Convention, DOF, IkOptions, Inverse, JointVector, LimitPolicy, Pose, Robot};
+use trajeto_kin::{DOF, IkOptions, Inverse, JointVector, LimitPolicy, Pose, Robot};
 
 use crate::job::{Job, Progress, Stop};
 use crate::orientation::OrientationPath;
@@ -407,22 +406,12 @@ fn diagnose(robot: &Robot, segment_target: &Pose, solution: &trajeto_kin::IkSolu
     Cause::NotConverged
 }
 
-/// How far `target` lies beyond what the arm can reach: the distance from the shoulder (the
-/// first frame's origin at the middle of its circle) to the tool centre point, against every
-/// later link and the tool stretched out in a line. `None` when it may be within reach.
+/// How far `target` lies beyond what the arm can reach (outside [`Robot::reach_sphere`]).
+/// `None` when it may be within reach.
 fn beyond_reach_mm(robot: &Robot, target: &Pose) -> Option<f64> {
-    let rows = &robot.chain().rows;
-    let mounting = robot.mounting();
-    let in_base = mounting.base.inverse().transform_point(&target.position_mm);
-    let links = |rows: &[trajeto_kin::DhRow]| rows.iter().map(|r| r.a_mm().hypot(r.d_mm())).sum::<f64>();
-    // A standard chain's first row only turns its frame about the base's z axis: its origin
-    // stays on a circle of radius |a1| at height d1.
-    let (shoulder, stretched) = match robot.chain().convention {
-        Convention::Standard => (Vector3::new(0.0, 0.0, rows[0].d_mm()), rows[0].a_mm().abs() + links(&rows[1..])),
-        Convention::Modified => (Vector3::zeros(), links(rows)),
-    };
-    let stretched = stretched + mounting.tool.position_mm.norm();
-    let excess = (in_base - shoulder).norm() - stretched;
+    let in_base = robot.mounting().base.inverse().transform_point(&target.position_mm);
+    let (centre, radius) = robot.reach_sphere();
+    let excess = (in_base - centre).norm() - radius;
     (excess > 0.0).then_some(excess)
 }
 

@@ -1,7 +1,9 @@
 //! Task programs (TOML): the start joints, the planning parameters and the segments.
 //!
 //! ```toml
-//! robot = "manutec-r3"            # built-in name or path to a description
+//! robot = "manutec-r3"            # built-in name or path to a description or URDF
+//! tip = "tool0"                   # a URDF's last link; default: the leaf reached through the
+//!                                 # most movable joints, tool0 on a tie
 //! start_deg = [0, 0, 0, 0, 0, 0]
 //! cell = "cells/simulation3.toml" # optional: adds the environment collision tests
 //!
@@ -213,6 +215,9 @@ impl Segment {
 pub struct Task {
     /// Robot name or description path (a relative path is resolved against the task file).
     pub robot: String,
+    /// A URDF robot's last link, when not the default one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tip: Option<String>,
     /// Start joints, deg.
     pub start_deg: [f64; 6],
     /// Cell file (a relative path is resolved against the task file).
@@ -294,7 +299,7 @@ impl Task {
     /// The task's robot read through `source`, with the task's `[joint_limits]` applied;
     /// `file` names the task in errors.
     pub fn load_robot_from(&self, source: &dyn Source, file: &str) -> Result<Robot, PlanError> {
-        let mut robot = Robot::load_from(source, &self.robot)?;
+        let mut robot = Robot::load_with_tip(source, &self.robot, self.tip.as_deref())?;
         self.apply_joint_limits(&mut robot, file)?;
         Ok(robot)
     }

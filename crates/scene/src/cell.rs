@@ -2,7 +2,9 @@
 //! VIII.2.5), read from TOML or from the file names in a legacy `.ref` header.
 //!
 //! ```toml
-//! robot = "manutec-r3"             # a built-in robot, or a description file (relative path)
+//! robot = "manutec-r3"             # a built-in robot, or a description file or URDF (relative path)
+//! tip = "tool0"                    # a URDF's last link; default: the leaf reached through the
+//!                                  # most movable joints, tool0 on a tie
 //! base = [0, 0, 0, 0, 0, 0]        # Rta/Vta: world from robot base, x y z mm, ψ θ φ deg
 //! tcp = [0, 0, 120, 0, 0, 0]       # flange (DH frame 6) to tool centre point
 //!
@@ -92,6 +94,9 @@ pub struct Cell {
     /// A built-in robot name, or the path of a description file; `None` for a scene of
     /// objects alone (a `.def` file).
     pub robot: Option<String>,
+    /// A URDF robot's last link, when not the default one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tip: Option<String>,
     /// The base correction (`Rta`, `Vta`: world from robot base) and the tool centre point
     /// (flange to TCP, the file's `tcp`).
     pub mounting: Mounting,
@@ -124,13 +129,13 @@ pub fn is_legacy_none(name: &str) -> bool {
 impl Cell {
     /// A cell with a robot and nothing around it.
     pub fn empty(robot: impl Into<String>) -> Self {
-        Self { file: None, robot: Some(robot.into()), mounting: Mounting::default(), objects: Vec::new() }
+        Self { file: None, robot: Some(robot.into()), tip: None, mounting: Mounting::default(), objects: Vec::new() }
     }
 
     /// A scene of one object (a `.def` file) as an obstacle, with no robot.
     pub fn of_object(object: Object) -> Self {
         let objects = vec![CellObject { role: Role::Obstacle, object, mount: Pose::IDENTITY }];
-        Self { file: None, robot: None, mounting: Mounting::default(), objects }
+        Self { file: None, robot: None, tip: None, mounting: Mounting::default(), objects }
     }
 
     /// Reads a cell file from disk.
@@ -199,7 +204,7 @@ impl Cell {
     /// The cell's robot read through `source`, with the cell's mounting.
     pub fn robot_from(&self, source: &dyn Source) -> Result<Robot, SceneError> {
         let name = self.robot.as_deref().ok_or(SceneError::NoRobot)?;
-        Ok(Robot::load_from(source, name)?.with_mounting(self.mounting))
+        Ok(Robot::load_with_tip(source, name, self.tip.as_deref())?.with_mounting(self.mounting))
     }
 
     /// The objects with this role.
@@ -221,6 +226,7 @@ mod format {
     #[serde(deny_unknown_fields)]
     pub(super) struct CellFile {
         robot: String,
+        tip: Option<String>,
         #[serde(default)]
         base: [f64; 6],
         #[serde(default)]
@@ -301,6 +307,7 @@ mod format {
             Ok(Cell {
                 file: Some(self.path.to_path_buf()),
                 robot: Some(robot),
+                tip: raw.tip,
                 mounting: Mounting { base: Pose::from_array(raw.base), tool: Pose::from_array(raw.tcp) },
                 objects,
             })

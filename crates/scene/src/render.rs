@@ -166,14 +166,17 @@ impl Drawing {
         }));
     }
 
-    /// The robot's body parts and its points of interest joined in order, at `q`.
+    /// The robot's body parts and its points of interest joined in order (when its
+    /// description gives any), at `q`.
     pub fn add_robot(&mut self, robot: &Robot, q: &JointVector) {
         let frames = robot.link_frames(q);
         for part in robot.body() {
             let pose = frames[part.frame.min(frames.len() - 1)].compose(&part.pose);
             self.items.push(Item::Solid { shape: part.shape.into(), pose, colour: ROBOT_COLOUR });
         }
-        self.items.push(Item::Polyline { points: robot.points_of_interest(q), colour: POINTS_COLOUR });
+        if !robot.points().is_empty() {
+            self.items.push(Item::Polyline { points: robot.points_of_interest(q), colour: POINTS_COLOUR });
+        }
     }
 
     /// The views side by side, as an SVG document.

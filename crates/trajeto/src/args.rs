@@ -5,6 +5,8 @@ use std::path::PathBuf;
 
 use clap::Args;
 use clap::builder::{PossibleValuesParser, TypedValueParser};
+use trajeto_io::Disk;
+use trajeto_kin::{KinError, Robot};
 use trajeto_plan::DEFAULT_SAFETY_MM;
 use trajeto_plan::check::MAX_SAFETY_MM;
 use trajeto_scene::{CollisionTest, Engine, View};
@@ -32,13 +34,36 @@ pub struct Tests {
     pub margin: Margin,
 }
 
+/// The robot a command works with.
+#[derive(Debug, Clone, Args)]
+pub struct RobotArg {
+    /// Robot: a built-in name (manutec-r3, kraft), a description file (.toml) or a URDF (.urdf).
+    #[arg(long, value_name = "NAME|FILE")]
+    pub robot: String,
+    /// A URDF's last link, instead of the leaf reached through the most movable joints
+    /// (`tool0` on a tie).
+    #[arg(long, value_name = "LINK")]
+    pub tip: Option<String>,
+}
+
+impl RobotArg {
+    pub fn load(&self) -> Result<Robot, KinError> {
+        Robot::load_with_tip(&Disk::unbounded(), &self.robot, self.tip.as_deref())
+    }
+}
+
 /// The robot, where a file may not name it.
 #[derive(Debug, Clone, Args)]
 pub struct RobotChoice {
-    /// Robot: a built-in name (manutec-r3, kraft) or a description file. Needed only where
-    /// the trajectory names none (its header names its cell or robot when trajeto planned it).
+    /// Robot: a built-in name (manutec-r3, kraft), a description file or a URDF. Needed only
+    /// where the trajectory names none (its header names its cell or robot when trajeto
+    /// planned it).
     #[arg(long, value_name = "NAME|FILE")]
     pub robot: Option<String>,
+    /// A URDF's last link, instead of the leaf reached through the most movable joints
+    /// (`tool0` on a tie).
+    #[arg(long, value_name = "LINK")]
+    pub tip: Option<String>,
 }
 
 /// A trajectory to read.

@@ -1,33 +1,52 @@
-//! Closed-form inverse kinematics for arms with a spherical wrist whose DH table has the
-//! Manutec R3's pattern (§4.4.1): `α = (−90, 0, 90, −90, 90, ·)`, `a1 = a3 = a4 = a5 = a6 = 0`,
-//! `d2 = d3 = d5 = 0`. Up to eight configurations (shoulder × elbow × wrist), and every
-//! 2π-equivalent of them that the joint limits allow.
+//! Closed-form inverse kinematics for every arm whose last three axes meet in one point (a
+//! spherical wrist), whatever the chain's form: Pieper's decomposition, in the
+//! product-of-exponentials form with the Paden–Kahan subproblems.
+//!
+//! The geometry is read off the chain at q = 0 (joint axes and a point on each, the wrist
+//! centre, the flange): the wrist centre's position fixes joints 1–3, the remaining rotation
+//! joints 4–6. Joints 1–3 are solved by the case their axes make:
+//!
+//! - axes 2 and 3 parallel (the ortho-parallel family of most industrial arms: Puma, KUKA,
+//!   ABB, Fanuc, Stäubli, the Manutec; offsets of any kind): joint 1 from the wrist centre's
+//!   offset along axis 2, then a planar elbow;
+//! - axes 1 and 2 parallel: joint 3 from the height along axis 1, then a planar arm;
+//! - axes 1 and 2, or 2 and 3, meeting: a distance, then two turns about one point;
+//! - otherwise (Pieper's general case): joint 3 from the real roots of an eighth-degree
+//!   polynomial in tan(θ3/2), each root polished and checked.
+//!
+//! Up to four arm solutions times two wrist solutions, and every 2π-equivalent of them that
+//! the joint limits allow. Every solution is checked by forward kinematics before it is kept.
 
 use std::f64::consts::PI;
 
-use nalgebra::Matrix3;
+use nalgebra::{DMatrix, Matrix3, Vector3};
 
-use crate::chain::Convention;
+use super::subproblems::{Axis, Few, rotation, trigonometric, turn, turn_onto, turn_to_distance, turn_twice_onto};
+use crate::chain::Chain;
+use crate::geometry::Line;
+use crate::jacobian::pose_error;
 use crate::{DOF, JointVector, KinError, NoClosedForm, Pose, Robot};
 
-/// Which side of joint 1's axis the wrist centre is on, along the arm's own x direction.
+/// Which side of joint 1's axis the wrist centre is on: `Front` when it lies ahead along the
+/// arm's reach direction (normal to axes 1 and 2) as at q = 0.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Shoulder {
-    /// θ1 points the arm towards the wrist centre.
+    /// The arm points towards the wrist centre.
     Front,
-    /// θ1 points away from it; the arm reaches back over itself.
+    /// The arm points away from it and reaches back over itself.
     Back,
 }
 
-/// The elbow branch: `Up` is θ3 = asin(s3) (cos θ3 ≥ 0, the forearm folded the way it is at
-/// q = 0), `Down` is θ3 = π − asin(s3).
+/// The elbow branch: `Up` bends the forearm the way q = 0 does (for the Manutec, cos θ3 ≥ 0),
+/// `Down` the other way.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Elbow {
     Up,
     Down,
 }
 
-/// The wrist branch: `NoFlip` has θ5 ≥ 0, `Flip` has θ5 < 0 (θ4 and θ6 turned by half a turn).
+/// The wrist branch: `NoFlip` when axis 6 leans from axis 4 the positive way about axis 5
+/// (for a wrist straight at q = 0, θ5 ≥ 0), `Flip` the other way.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Wrist {
     NoFlip,
@@ -49,105 +68,473 @@ pub struct AnalyticSolution {
     pub configuration: Configuration,
 }
 
-/// The four lengths of the spherical-wrist arm, mm.
-#[derive(Debug, Clone, Copy)]
-struct WristArm {
-    d1: f64,
-    a2: f64,
-    d4: f64,
-    d6: f64,
+/// Two axes closer than this meet, mm.
+const MEET_MM: f64 = 1e-6;
+/// Two axes whose directions differ by less than this (|u × v|) are parallel.
+const PARALLEL: f64 = 1e-9;
+/// At the wrist singularity axes 4 and 6 are aligned to this (|u × v|).
+const SINGULAR: f64 = 1e-9;
+
+/// How joints 1–3 are solved.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Arm {
+    Parallel23,
+    Parallel12,
+    /// Axes 1 and 2 meet at this point.
+    Meet12(Vector3<f64>),
+    /// Axes 2 and 3 meet at this point (at q = 0).
+    Meet23(Vector3<f64>),
+    Skew,
 }
 
-/// Rotation part of `A_i` from the sine and cosine of its DH angle (offset included).
-fn dh_rotation_sc(robot: &Robot, i: usize, st: f64, ct: f64) -> Matrix3<f64> {
-    let (sa, ca) = robot.chain.rows[i].sin_cos_alpha();
-    Matrix3::new(ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca)
+/// What the closed form needs of an arm, read off its chain at q = 0 in the base frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ClosedForm {
+    axes: [Axis; DOF],
+    /// Where axes 4, 5 and 6 meet, at q = 0.
+    wrist: Vector3<f64>,
+    /// The same point in the flange frame (where it stays).
+    wrist_in_flange: Vector3<f64>,
+    /// The flange's rotation at q = 0, transposed.
+    zero_flange_t: Matrix3<f64>,
+    arm: Arm,
+    /// The reach direction at q = 0 (normal to axis 1, the wrist centre ahead of it).
+    front: Vector3<f64>,
+    /// The elbow's bend is measured from `shoulder_point` (on axis 2) to `elbow_point` (on
+    /// axis 3) to the wrist centre; `elbow_up` is its sign at q = 0.
+    shoulder_point: Vector3<f64>,
+    elbow_point: Vector3<f64>,
+    elbow_up: f64,
+    /// The angle from axis 4 to axis 6 about axis 5 at q = 0.
+    wrist_lean: f64,
+    /// The arm's size, mm: tolerances scale with it.
+    size_mm: f64,
+}
+
+/// Rounded to a micrometre, for messages.
+fn micrometres(mm: f64) -> f64 {
+    (mm * 1000.0).round() / 1000.0
+}
+
+/// The closed form of `chain`, or why it has none.
+pub(crate) fn closed_form(chain: &Chain) -> Result<ClosedForm, NoClosedForm> {
+    let g = chain.zero_geometry();
+    let lines: [Line; DOF] = std::array::from_fn(|k| Line::new(g.points[k], g.axes[k]));
+    let parallel = |a: &Line, b: &Line| a.dir.cross(&b.dir).norm() < PARALLEL;
+    let middle = |a: &Line, b: &Line| {
+        let (p, q) = a.closest_points(b);
+        (p + q) / 2.0
+    };
+    for (first, second) in [(4, 5), (5, 6)] {
+        let (a, b) = (&lines[first - 1], &lines[second - 1]);
+        let distance_mm = micrometres(a.distance(b));
+        if parallel(a, b) {
+            return Err(NoClosedForm::AxesParallel { first, second, distance_mm });
+        }
+        if a.distance(b) > MEET_MM {
+            return Err(NoClosedForm::AxesApart { first, second, distance_mm });
+        }
+    }
+    let (c45, c56) = (middle(&lines[3], &lines[4]), middle(&lines[4], &lines[5]));
+    if (c45 - c56).norm() > MEET_MM {
+        if parallel(&lines[3], &lines[5]) {
+            let distance_mm = micrometres(lines[3].distance(&lines[5]));
+            return Err(NoClosedForm::AxesParallel { first: 4, second: 6, distance_mm });
+        }
+        return Err(NoClosedForm::WristNotOnePoint { distance_mm: micrometres((c45 - c56).norm()) });
+    }
+    let wrist = (c45 + c56) / 2.0;
+    let [l1, l2, l3] = [lines[0], lines[1], lines[2]];
+    let arm = if parallel(&l2, &l3) {
+        if parallel(&l1, &l2) {
+            return Err(NoClosedForm::PlanarArm);
+        }
+        Arm::Parallel23
+    } else if parallel(&l1, &l2) {
+        Arm::Parallel12
+    } else if l1.distance(&l2) <= MEET_MM {
+        Arm::Meet12(middle(&l1, &l2))
+    } else if l2.distance(&l3) <= MEET_MM {
+        Arm::Meet23(middle(&l2, &l3))
+    } else {
+        Arm::Skew
+    };
+    let axes = lines.map(|l| Axis { w: l.dir, r: l.point });
+    let flange = g.frames[DOF];
+    let normal_to_1 = |v: Vector3<f64>| v - l1.dir * l1.dir.dot(&v);
+    let mut front = l2.dir.cross(&l1.dir);
+    if front.norm() < PARALLEL {
+        front = normal_to_1(wrist - l1.point);
+    }
+    if front.norm() < MEET_MM {
+        front = normal_to_1(if l1.dir.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() });
+    }
+    let front = front.normalize() * if front.dot(&(wrist - l1.point)) < 0.0 { -1.0 } else { 1.0 };
+    let (shoulder_point, elbow_point) = if parallel(&l2, &l3) {
+        let elbow = l3.foot(&wrist);
+        (l2.foot(&elbow), elbow)
+    } else {
+        l2.closest_points(&l3)
+    };
+    let size_mm = g.points.windows(2).map(|p| (p[1] - p[0]).norm()).sum::<f64>()
+        + (wrist - g.points[0]).norm()
+        + flange.position_mm.norm()
+        + 1.0;
+    let mut form = ClosedForm {
+        axes,
+        wrist,
+        wrist_in_flange: flange.inverse().transform_point(&wrist),
+        zero_flange_t: flange.rotation.transpose(),
+        arm,
+        front,
+        shoulder_point,
+        elbow_point,
+        elbow_up: 1.0,
+        wrist_lean: crate::geometry::signed_angle(&lines[4].dir, &lines[3].dir, &lines[5].dir),
+        size_mm,
+    };
+    let at_zero = form.bend(0.0);
+    form.elbow_up = if at_zero.abs() > 1e-9 * size_mm * size_mm { at_zero.signum() } else { form.bend(0.1).signum() };
+    Ok(form)
+}
+
+/// An arm solution: joints 1–3 and their labels.
+type ArmSolution = ([f64; 3], Shoulder, Elbow);
+
+impl ClosedForm {
+    /// The elbow's bend at joint 3's angle: positive when the forearm turns about axis 3 the
+    /// right-handed way from the upper arm.
+    fn bend(&self, q3: f64) -> f64 {
+        let forearm = turn(&self.axes[2].w, q3, &(self.wrist - self.elbow_point));
+        self.axes[2].w.dot(&(self.elbow_point - self.shoulder_point).cross(&forearm))
+    }
+
+    fn labels(&self, q: [f64; 3], wrist_centre: &Vector3<f64>) -> ArmSolution {
+        let a1 = &self.axes[0];
+        let ahead = turn(&a1.w, q[0], &self.front).dot(&(wrist_centre - a1.r));
+        let shoulder = if ahead >= 0.0 { Shoulder::Front } else { Shoulder::Back };
+        let elbow = if self.bend(q[2]) * self.elbow_up >= 0.0 { Elbow::Up } else { Elbow::Down };
+        (q, shoulder, elbow)
+    }
+
+    /// Where joints 1–3 put the wrist centre.
+    fn wrist_centre(&self, q: &[f64; 3]) -> Vector3<f64> {
+        let [a1, a2, a3] = [&self.axes[0], &self.axes[1], &self.axes[2]];
+        a1.turn_point(q[0], &a2.turn_point(q[1], &a3.turn_point(q[2], &self.wrist)))
+    }
+
+    /// Joints 1–3 that put the wrist centre at `pw` (base frame). `Err` is how far it lies
+    /// beyond reach, mm.
+    fn arm_solutions(&self, pw: &Vector3<f64>) -> Result<Few<ArmSolution, 8>, f64> {
+        let slack = 1e-9 * self.size_mm;
+        let [a1, a2, a3] = [self.axes[0], self.axes[1], self.axes[2]];
+        let c = self.wrist;
+        let mut found: Few<[f64; 3], 8> = Few::new();
+        let mut miss = f64::INFINITY;
+        let mut note = |r: Result<(), f64>| {
+            if let Err(m) = r {
+                miss = miss.min(m);
+            }
+        };
+        match self.arm {
+            Arm::Parallel23 => {
+                // Turning by −q1 must bring the wrist centre to its own offset along axis 2.
+                let w = pw - a1.r;
+                let along = a1.w * a1.w.dot(&w);
+                let (a, b) = (a2.w.dot(&(w - along)), -a2.w.dot(&a1.w.cross(&w)));
+                let rhs = a2.w.dot(&(c - a2.r)) - a2.w.dot(&(a1.r - a2.r)) - a2.w.dot(&along);
+                for q1 in trigonometric(a, b, rhs, slack)?.iter() {
+                    let p = a1.turn_point(-q1, pw);
+                    let level = a2.r + a2.w * a2.w.dot(&(c - a2.r));
+                    let reach = Line::new(a2.r, a2.w).distance_to(&p);
+                    note(turn_to_distance(&a3, &c, &level, reach, slack).map(|q3s| {
+                        for q3 in q3s.iter() {
+                            found.push([q1, turn_onto(&a2, &a3.turn_point(q3, &c), &p), q3]);
+                        }
+                    }));
+                }
+            }
+            Arm::Parallel12 => {
+                // The height along axis 1 depends on joint 3 alone.
+                let x = c - a3.r;
+                let along = a3.w * a3.w.dot(&x);
+                let (a, b) = (a1.w.dot(&(x - along)), a1.w.dot(&a3.w.cross(&x)));
+                let rhs = a1.w.dot(&(pw - a1.r)) - a1.w.dot(&(a3.r - a1.r)) - a1.w.dot(&along);
+                let reach = Line::new(a1.r, a1.w).distance_to(pw);
+                for q3 in trigonometric(a, b, rhs, slack)?.iter() {
+                    let v = a3.turn_point(q3, &c);
+                    let level = a1.r + a1.w * a1.w.dot(&(v - a1.r));
+                    note(turn_to_distance(&a2, &v, &level, reach, slack).map(|q2s| {
+                        for q2 in q2s.iter() {
+                            found.push([turn_onto(&a1, &a2.turn_point(q2, &v), pw), q2, q3]);
+                        }
+                    }));
+                }
+            }
+            Arm::Meet12(o) => {
+                for q3 in turn_to_distance(&a3, &c, &o, (pw - o).norm(), slack)?.iter() {
+                    let v = a3.turn_point(q3, &c);
+                    note(turn_twice_onto(&a1.w, &a2.w, &o, &v, pw, slack).map(|pairs| {
+                        for (q1, q2) in pairs.iter() {
+                            found.push([q1, q2, q3]);
+                        }
+                    }));
+                }
+            }
+            Arm::Meet23(o) => {
+                for q1 in turn_to_distance(&a1, &o, pw, (c - o).norm(), slack)?.iter() {
+                    let p = a1.turn_point(-q1, pw);
+                    note(turn_twice_onto(&a2.w, &a3.w, &o, &c, &p, slack).map(|pairs| {
+                        for (q2, q3) in pairs.iter() {
+                            found.push([q1, q2, q3]);
+                        }
+                    }));
+                }
+            }
+            Arm::Skew => {
+                for q in self.skew_solutions(pw).iter() {
+                    found.push(q);
+                }
+            }
+        }
+        let mut out = Few::new();
+        for q in found.iter() {
+            let centre = self.wrist_centre(&q);
+            if (centre - pw).norm() <= 1e-6 * self.size_mm {
+                out.push(self.labels(q, pw));
+            }
+        }
+        if out.is_empty() {
+            let bound = if miss.is_finite() { miss } else { self.reach_excess(pw) };
+            return Err(bound.max(0.0));
+        }
+        Ok(out)
+    }
+
+    /// How far `pw` is outside the sphere about joint 1's axis point that holds every wrist
+    /// centre position, mm (0 inside it).
+    fn reach_excess(&self, pw: &Vector3<f64>) -> f64 {
+        let [a1, a2, a3] = [&self.axes[0], &self.axes[1], &self.axes[2]];
+        let radius = (a2.r - a1.r).norm() + (a3.r - a2.r).norm() + (self.wrist - a3.r).norm();
+        ((pw - a1.r).norm() - radius).max(0.0)
+    }
+
+    /// Pieper's general case: joints 2 and 3 must bring the wrist centre to the height along
+    /// axis 1 and the distance from axis 1's point that `pw` has. Both conditions are linear in
+    /// (cos θ2, sin θ2) with coefficients that are first harmonics of θ3; eliminating θ2 leaves
+    /// `N_c² + N_s² − Δ² = 0`, an eighth-degree polynomial in `t = tan(θ3/2)`.
+    fn skew_solutions(&self, pw: &Vector3<f64>) -> Few<[f64; 3], 8> {
+        let [a1, a2, a3] = [self.axes[0], self.axes[1], self.axes[2]];
+        let m = a2.r - a1.r;
+        let (height, distance_sq) = (a1.w.dot(&(pw - a1.r)), (pw - a1.r).norm_squared());
+        // x(θ3) = wrist centre − axis 2's point = x0 + xc cos θ3 + xs sin θ3.
+        let y = self.wrist - a3.r;
+        let y_along = a3.w * a3.w.dot(&y);
+        let (x0, xc, xs) = (a3.r - a2.r + y_along, y - y_along, a3.w.cross(&y));
+        let linear = |k: Vector3<f64>| Harmonic([k.dot(&x0), k.dot(&xc), k.dot(&xs)]);
+        let x_sq = Harmonic([x0.norm_squared() + xc.norm_squared(), 2.0 * x0.dot(&xc), 2.0 * x0.dot(&xs)]);
+        let (w12, m2) = (a1.w.dot(&a2.w), m.dot(&a2.w));
+        let along2 = linear(a2.w);
+        let coefficients = Coefficients {
+            a1: linear(a1.w - a2.w * w12),
+            b1: linear(a1.w.cross(&a2.w)),
+            e1: Harmonic::constant(height - a1.w.dot(&m)).minus(&along2.scaled(w12)),
+            a2: linear((m - a2.w * m2) * 2.0),
+            b2: linear(m.cross(&a2.w) * 2.0),
+            e2: Harmonic::constant(distance_sq - m.norm_squared()).minus(&x_sq).minus(&along2.scaled(2.0 * m2)),
+        };
+        let mut out = Few::new();
+        for q3 in coefficients.roots() {
+            let (n_c, n_s, delta) = coefficients.eliminated(q3);
+            if delta.abs() <= 1e-300 {
+                continue;
+            }
+            let q2 = (n_s * delta.signum()).atan2(n_c * delta.signum());
+            let u = a2.turn_point(q2, &a3.turn_point(q3, &self.wrist));
+            out.push([turn_onto(&a1, &u, pw), q2, q3]);
+        }
+        out
+    }
+
+    /// Joints 4–6 that make the rotation `w` (= R4·R5·R6); at the wrist singularity joint 4
+    /// stays at `hint` and joint 6 takes the rest, and the twin half a turn away is the flip.
+    fn wrist_solutions(&self, w: &Matrix3<f64>, hint: f64) -> Few<(Wrist, [f64; 3]), 2> {
+        let [a4, a5, a6] = [self.axes[3].w, self.axes[4].w, self.axes[5].w];
+        let mut out = Few::new();
+        let Ok(pairs) = turn_twice_onto(&a4, &a5, &Vector3::zeros(), &a6, &(w * a6), 1e-9) else { return out };
+        let side = if a6.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+        let probe = a6.cross(&side).normalize();
+        let sixth = |q4: f64, q5: f64| {
+            let rest = (rotation(&a4, q4) * rotation(&a5, q5)).transpose() * w;
+            turn_onto(&Axis { w: a6, r: Vector3::zeros() }, &probe, &(rest * probe))
+        };
+        let label = |q5: f64| if (self.wrist_lean + q5).sin() >= 0.0 { Wrist::NoFlip } else { Wrist::Flip };
+        for (q4, q5) in pairs.iter() {
+            let leaned = turn(&a5, q5, &a6);
+            if a4.cross(&leaned).norm() < SINGULAR {
+                let same_way = a4.dot(&leaned).signum();
+                let q6 = sixth(hint, q5);
+                out.push((Wrist::NoFlip, [hint, q5, q6]));
+                out.push((Wrist::Flip, [hint + PI, q5, q6 - same_way * PI]));
+                return out;
+            }
+            out.push((label(q5), [q4, q5, sixth(q4, q5)]));
+        }
+        out
+    }
+}
+
+/// `f0 + fc cos x + fs sin x`.
+#[derive(Debug, Clone, Copy)]
+struct Harmonic([f64; 3]);
+
+impl Harmonic {
+    fn constant(v: f64) -> Self {
+        Self([v, 0.0, 0.0])
+    }
+    fn at(&self, x: f64) -> f64 {
+        let (s, c) = x.sin_cos();
+        self.0[0] + self.0[1] * c + self.0[2] * s
+    }
+    fn scaled(&self, k: f64) -> Self {
+        Self(self.0.map(|v| v * k))
+    }
+    fn minus(&self, other: &Self) -> Self {
+        Self(std::array::from_fn(|i| self.0[i] - other.0[i]))
+    }
+    /// The numerator in `t = tan(x/2)` (the value is it over `1 + t²`), lowest power first.
+    fn half_angle(&self) -> [f64; 3] {
+        let [f0, fc, fs] = self.0;
+        [f0 + fc, 2.0 * fs, f0 - fc]
+    }
+}
+
+/// The two conditions of Pieper's general case: `a1 c2 + b1 s2 = e1`, `a2 c2 + b2 s2 = e2`.
+#[derive(Debug, Clone, Copy)]
+struct Coefficients {
+    a1: Harmonic,
+    b1: Harmonic,
+    e1: Harmonic,
+    a2: Harmonic,
+    b2: Harmonic,
+    e2: Harmonic,
+}
+
+impl Coefficients {
+    /// `(N_c, N_s, Δ)` at θ3: `cos θ2 = N_c/Δ`, `sin θ2 = N_s/Δ`.
+    fn eliminated(&self, q3: f64) -> (f64, f64, f64) {
+        let [a1, b1, e1, a2, b2, e2] = [self.a1, self.b1, self.e1, self.a2, self.b2, self.e2].map(|h| h.at(q3));
+        (e1 * b2 - e2 * b1, a1 * e2 - a2 * e1, a1 * b2 - a2 * b1)
+    }
+
+    fn residual(&self, q3: f64) -> f64 {
+        let (n_c, n_s, delta) = self.eliminated(q3);
+        n_c * n_c + n_s * n_s - delta * delta
+    }
+
+    /// The real roots θ3 of the residual: the polynomial's real roots (and θ3 = π, where
+    /// `t` is infinite), each polished by Newton's method on the residual itself.
+    fn roots(&self) -> Vec<f64> {
+        let product = |p: [f64; 3], q: [f64; 3]| -> [f64; 5] {
+            let mut r = [0.0; 5];
+            for (i, a) in p.iter().enumerate() {
+                for (j, b) in q.iter().enumerate() {
+                    r[i + j] += a * b;
+                }
+            }
+            r
+        };
+        let difference = |p: [f64; 5], q: [f64; 5]| -> [f64; 5] { std::array::from_fn(|i| p[i] - q[i]) };
+        let [a1, b1, e1, a2, b2, e2] = [self.a1, self.b1, self.e1, self.a2, self.b2, self.e2].map(|h| h.half_angle());
+        let n_c = difference(product(e1, b2), product(e2, b1));
+        let n_s = difference(product(a1, e2), product(a2, e1));
+        let delta = difference(product(a1, b2), product(a2, b1));
+        let mut poly = [0.0f64; 9];
+        for (i, j) in (0..5).flat_map(|i| (0..5).map(move |j| (i, j))) {
+            poly[i + j] += n_c[i] * n_c[j] + n_s[i] * n_s[j] - delta[i] * delta[j];
+        }
+        let mut candidates: Vec<f64> = real_roots(&poly).into_iter().map(|t| 2.0 * t.atan()).collect();
+        candidates.push(PI);
+        let mut roots: Vec<f64> = Vec::with_capacity(candidates.len());
+        for mut q3 in candidates {
+            for _ in 0..20 {
+                let h = 1e-7;
+                let (f, slope) = (self.residual(q3), (self.residual(q3 + h) - self.residual(q3 - h)) / (2.0 * h));
+                if slope == 0.0 || !slope.is_finite() {
+                    break;
+                }
+                let step = f / slope;
+                q3 -= step.clamp(-0.1, 0.1);
+                if step.abs() < 1e-15 {
+                    break;
+                }
+            }
+            if !roots.iter().any(|r| (wrap(r - q3)).abs() < 1e-9) {
+                roots.push(q3);
+            }
+        }
+        roots
+    }
+}
+
+/// The real (or nearly real) roots of `Σ c_i tⁱ`, by the eigenvalues of its companion
+/// matrix.
+fn real_roots(coefficients: &[f64; 9]) -> Vec<f64> {
+    let scale = coefficients.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+    let Some(degree) = coefficients.iter().rposition(|c| c.abs() > 1e-12 * scale) else { return Vec::new() };
+    if degree == 0 {
+        return Vec::new();
+    }
+    let lead = coefficients[degree];
+    let companion = DMatrix::from_fn(degree, degree, |r, c| {
+        if r == 0 {
+            -coefficients[degree - 1 - c] / lead
+        } else if r == c + 1 {
+            1.0
+        } else {
+            0.0
+        }
+    });
+    companion.complex_eigenvalues().iter().filter(|z| z.im.abs() <= 1e-3 * (1.0 + z.re.abs())).map(|z| z.re).collect()
 }
 
 impl Robot {
-    fn wrist_arm(&self) -> Result<WristArm, KinError> {
-        const ALPHA_DEG: [f64; 5] = [-90.0, 0.0, 90.0, -90.0, 90.0];
-        let reject = |reason| KinError::NoAnalyticSolution { robot: self.name.clone(), reason };
-        if self.chain.convention != Convention::Standard {
-            return Err(reject(NoClosedForm::Convention));
-        }
-        let rows = &self.chain.rows;
-        for (i, want) in ALPHA_DEG.iter().enumerate() {
-            let got = rows[i].alpha_rad().to_degrees();
-            if (got - want).abs() > 1e-9 {
-                return Err(reject(NoClosedForm::Twist { joint: i + 1, alpha_deg: got, needed_deg: *want }));
-            }
-        }
-        for i in [0, 2, 3, 4, 5] {
-            if rows[i].a_mm() != 0.0 {
-                return Err(reject(NoClosedForm::LinkOffset { joint: i + 1, a_mm: rows[i].a_mm() }));
-            }
-        }
-        for i in [1, 2, 4] {
-            if rows[i].d_mm() != 0.0 {
-                return Err(reject(NoClosedForm::JointOffset { joint: i + 1, d_mm: rows[i].d_mm() }));
-            }
-        }
-        let arm = WristArm { d1: rows[0].d_mm(), a2: rows[1].a_mm(), d4: rows[3].d_mm(), d6: rows[5].d_mm() };
-        if arm.a2 == 0.0 || arm.d4 == 0.0 {
-            return Err(reject(NoClosedForm::ZeroLink));
-        }
-        Ok(arm)
-    }
-
     /// Every closed-form solution for the TCP `target` (world frame) within the joint limits,
     /// including the 2π-equivalents that joints with more than a full turn of range allow.
-    /// At the wrist singularity (θ5 = 0) only θ4 + θ6 is defined: θ4 is then kept at
-    /// `wrist_hint` (rad, DH angle) and θ6 takes the rest.
+    /// At the wrist singularity (axes 4 and 6 aligned) only their combined turn is defined:
+    /// joint 4 is then kept at `wrist_hint` (rad) and joint 6 takes the rest.
     pub fn ik_analytic(&self, target: &Pose, wrist_hint: f64) -> Result<Vec<AnalyticSolution>, KinError> {
         if !target.is_finite() {
             return Err(KinError::NotAPose { problem: crate::PoseProblem::NotFinite });
         }
-        let arm = self.wrist_arm()?;
+        let form = self
+            .closed_form
+            .as_ref()
+            .map_err(|reason| KinError::NoAnalyticSolution { robot: self.name.clone(), reason: reason.clone() })?;
         let mounting = &self.mounting;
         let flange = mounting.base.inverse().compose(target).compose(&mounting.tool.inverse());
-        let r06 = flange.rotation;
-        let pw = flange.position_mm - arm.d6 * r06.column(2);
-        let rho = (pw.x * pw.x + pw.y * pw.y).sqrt();
-        let h = pw.z - arm.d1;
-        let reach = (rho * rho + h * h).sqrt();
-        let (outer, inner) = (arm.a2 + arm.d4, (arm.a2 - arm.d4).abs());
-        if reach > outer + 1e-9 || reach < inner - 1e-9 {
-            let distance_mm = if reach > outer { reach - outer } else { inner - reach };
-            return Err(KinError::OutOfReach { distance_mm });
-        }
-        let s3 = ((reach * reach - arm.a2 * arm.a2 - arm.d4 * arm.d4) / (2.0 * arm.a2 * arm.d4)).clamp(-1.0, 1.0);
-        // Sines and cosines of θ1…θ3 come from the same geometry as the angles, so R03 needs
-        // no trigonometric call: θ1 = atan2(y, x) has (sin, cos) = (y, x)/ρ, and so on.
-        let (theta1_front, s1, c1) =
-            if rho > 1e-9 { (pw.y.atan2(pw.x), pw.y / rho, pw.x / rho) } else { (0.0, 0.0, 1.0) };
-        let c3_up = (1.0 - s3 * s3).max(0.0).sqrt();
-        let asin_s3 = s3.asin();
-        let offsets: [f64; DOF] = std::array::from_fn(|i| self.chain.rows[i].theta_offset_rad());
-
+        let pw = flange.transform_point(&form.wrist_in_flange);
+        let arms = form.arm_solutions(&pw).map_err(|distance_mm| KinError::OutOfReach { distance_mm })?;
         let mut out = Vec::with_capacity(16);
         let mut outside = 0;
-        for (shoulder, theta1, (s1, c1), r) in
-            [(Shoulder::Front, theta1_front, (s1, c1), rho), (Shoulder::Back, theta1_front + PI, (-s1, -c1), -rho)]
-        {
-            for (elbow, theta3, c3) in [(Elbow::Up, asin_s3, c3_up), (Elbow::Down, PI - asin_s3, -c3_up)] {
-                let (k1, k2) = (arm.a2 + arm.d4 * s3, arm.d4 * c3);
-                let (y2, x2) = (k2 * r - k1 * h, k1 * r + k2 * h);
-                let theta2 = y2.atan2(x2);
-                let n2 = (x2 * x2 + y2 * y2).sqrt();
-                let (s2, c2) = if n2 > 0.0 { (y2 / n2, x2 / n2) } else { (0.0, 1.0) };
-                let r03 =
-                    dh_rotation_sc(self, 0, s1, c1) * dh_rotation_sc(self, 1, s2, c2) * dh_rotation_sc(self, 2, s3, c3);
-                let m = r03.transpose() * r06;
-                for (wrist, [t4, t5, t6]) in wrist_angles(&m, wrist_hint + offsets[3]) {
-                    let dh_angles = [theta1, theta2, theta3, t4, t5, t6];
-                    let q: JointVector = std::array::from_fn(|i| wrap(dh_angles[i] - offsets[i]));
-                    let configuration = Configuration { shoulder, elbow, wrist };
-                    let before = out.len();
-                    self.push_equivalents(q, configuration, &mut out);
-                    if out.len() == before {
-                        outside += 1;
-                    }
+        let rank = |s: &ArmSolution| (s.1 == Shoulder::Back, s.2 == Elbow::Down);
+        let mut ordered: Vec<ArmSolution> = arms.iter().collect();
+        ordered.sort_by_key(rank);
+        for (q123, shoulder, elbow) in ordered {
+            let r123 = (0..3).fold(Matrix3::<f64>::identity(), |r, k| r * rotation(&form.axes[k].w, q123[k]));
+            let w = r123.transpose() * flange.rotation * form.zero_flange_t;
+            let mut wrists: Vec<(Wrist, [f64; 3])> = form.wrist_solutions(&w, wrist_hint).iter().collect();
+            wrists.sort_by_key(|(wrist, _)| *wrist == Wrist::Flip);
+            for (wrist, q456) in wrists {
+                let q: JointVector = std::array::from_fn(|i| wrap(if i < 3 { q123[i] } else { q456[i - 3] }));
+                let (e_pos, e_rot) = pose_error(&self.tcp_pose(&q), target);
+                if e_pos > 1e-6 * form.size_mm || e_rot > 1e-6 {
+                    continue;
+                }
+                let before = out.len();
+                self.push_equivalents(q, Configuration { shoulder, elbow, wrist }, &mut out);
+                if out.len() == before {
+                    outside += 1;
                 }
             }
         }
@@ -159,8 +546,7 @@ impl Robot {
 
     /// The closed-form solution nearest `seed` (largest joint difference, then sum of squares).
     pub fn ik_analytic_nearest(&self, target: &Pose, seed: &JointVector) -> Result<AnalyticSolution, KinError> {
-        let hint = seed[3] + self.chain.rows[3].theta_offset_rad();
-        let solutions = self.ik_analytic(target, hint)?;
+        let solutions = self.ik_analytic(target, seed[3])?;
         let distance = |s: &AnalyticSolution| {
             let d = s.q.iter().zip(seed).map(|(a, b)| (a - b).abs());
             (d.clone().fold(0.0, f64::max), d.map(|v| v * v).sum::<f64>())
@@ -199,25 +585,6 @@ impl Robot {
     }
 }
 
-/// θ4, θ5, θ6 (DH angles) of `R36 = R03ᵀ R06` for both wrist branches. With
-/// `α4 = −90°, α5 = 90°`: third column `(c4 s5, s4 s5, c5)`, third row `(−s5 c6, s5 s6, c5)`.
-fn wrist_angles(m: &Matrix3<f64>, theta4_hint: f64) -> [(Wrist, [f64; 3]); 2] {
-    let s5 = (m[(0, 2)] * m[(0, 2)] + m[(1, 2)] * m[(1, 2)]).sqrt();
-    let c5 = m[(2, 2)];
-    let (t4, t5, t6) = if s5 > 1e-10 {
-        (m[(1, 2)].atan2(m[(0, 2)]), s5.atan2(c5), m[(2, 1)].atan2(-m[(2, 0)]))
-    } else if c5 > 0.0 {
-        // R36 = rotz(θ4 + θ6).
-        let sum = m[(1, 0)].atan2(m[(0, 0)]);
-        (theta4_hint, 0.0, sum - theta4_hint)
-    } else {
-        // θ5 = π: θ4 − θ6 = atan2(−m21, −m11).
-        let diff = (-m[(1, 0)]).atan2(-m[(0, 0)]);
-        (theta4_hint, PI, theta4_hint - diff)
-    };
-    [(Wrist::NoFlip, [t4, t5, t6]), (Wrist::Flip, [t4 + PI, -t5, t6 + PI])]
-}
-
 /// Wraps an angle into (−π, π].
 fn wrap(a: f64) -> f64 {
     // The angles here come from atan2/asin plus at most a few half turns: a loop of whole
@@ -241,7 +608,6 @@ fn wrap(a: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::jacobian::pose_error;
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -302,6 +668,7 @@ mod tests {
         let robot = Robot::builtin("kraft").unwrap();
         let e = robot.ik_analytic(&robot.tcp_pose(&robot.home()), 0.0).unwrap_err().to_string();
         assert!(e.contains("kraft") && e.contains("numeric"), "{e}");
+        assert!(e.contains("axes 4 and 5 are 132.16 mm apart"), "{e}");
     }
 
     #[test]

@@ -3,6 +3,8 @@
 
 mod analytic;
 mod numeric;
+mod subproblems;
 
 pub use analytic::{AnalyticSolution, Configuration, Elbow, Shoulder, Wrist};
+pub(crate) use analytic::{ClosedForm, closed_form};
 pub use numeric::{IkOptions, IkSolution, Inverse, LimitPolicy, MAX_ITERATIONS};

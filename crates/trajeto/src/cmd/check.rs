@@ -51,7 +51,12 @@ pub fn run(args: CheckArgs, out: &mut Out) -> CliResult<Outcome> {
     let source = Arc::new(Disk::unbounded());
     let trajectory = Trajectory::read_ref_from(source.as_ref(), path)?;
     let only_limits = args.tests.tests.iter().all(|t| *t == CollisionTest::Limits);
-    let given = Given { robot: args.robot.robot.as_deref(), cell: args.cell.as_deref(), needs_cell: !only_limits };
+    let given = Given {
+        robot: args.robot.robot.as_deref(),
+        tip: args.robot.tip.as_deref(),
+        cell: args.cell.as_deref(),
+        needs_cell: !only_limits,
+    };
     let project = Project::for_trajectory(source, &trajectory, path, given)?;
     let options = CheckOptions {
         tests: args.tests.tests.clone(),

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use trajeto_kin::{JointVector, Robot};
 
 use crate::Outcome;
+use crate::args::RobotArg;
 use crate::error::{CliError, CliResult};
 use crate::format;
 use crate::input;
@@ -17,9 +18,8 @@ use crate::output::Out;
 
 #[derive(Debug, Args)]
 pub struct FkArgs {
-    /// Built-in robot name (manutec-r3, kraft) or description file.
-    #[arg(long, value_name = "NAME|FILE")]
-    robot: String,
+    #[command(flatten)]
+    robot: RobotArg,
     /// Joint angles q1 … q6 in degrees; read from standard input when absent.
     #[arg(allow_negative_numbers = true, value_name = "Q_DEG")]
     q_deg: Vec<f64>,
@@ -69,7 +69,7 @@ pub struct Failed {
 }
 
 pub fn run(args: FkArgs, out: &mut Out) -> CliResult<Outcome> {
-    let robot = Robot::load(&args.robot)?;
+    let robot = args.robot.load()?;
     if !args.q_deg.is_empty() {
         let q = input::joints(&robot, &args.q_deg, args.strict, "joints").map_err(CliError::usage)?;
         write_one(&robot, &q, &args, out)?;
@@ -133,7 +133,8 @@ fn write_one(robot: &Robot, q: &JointVector, args: &FkArgs, out: &mut Out) -> Cl
     writeln!(out, "TCP  {}", format::pose_line(&pose))?;
     writeln!(out, "T =\n{}", format::matrix4(&pose.to_matrix4()))?;
     if let Some(p) = points {
-        writeln!(out, "points of interest (mm):")?;
+        let title = if p.is_empty() { "none (the description gives no [[point]])" } else { "(mm)" };
+        writeln!(out, "points of interest {title}:")?;
         for (poi, v) in robot.points().iter().zip(&p) {
             writeln!(out, "  {:<4} {:10.3} {:10.3} {:10.3}", poi.name, v.x, v.y, v.z)?;
         }

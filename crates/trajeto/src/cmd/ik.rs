@@ -10,6 +10,7 @@ use trajeto_app::{IkAnswer, IkMethod, solve_ik};
 use trajeto_kin::{AnalyticSolution, Elbow, IkOptions, Inverse, JointVector, Pose, Robot, Shoulder, Wrist};
 
 use crate::Outcome;
+use crate::args::RobotArg;
 use crate::cmd::fk::answer_failure;
 use crate::error::{CliError, CliResult};
 use crate::format;
@@ -38,9 +39,8 @@ impl From<Method> for IkMethod {
 
 #[derive(Debug, Args)]
 pub struct IkArgs {
-    /// Built-in robot name (manutec-r3, kraft) or description file.
-    #[arg(long, value_name = "NAME|FILE")]
-    robot: String,
+    #[command(flatten)]
+    robot: RobotArg,
     /// Target TCP pose: x y z (mm) ψ θ φ (deg). Read from standard input when absent.
     #[arg(long, num_args = 6, allow_negative_numbers = true, value_names = ["X", "Y", "Z", "PSI", "THETA", "PHI"])]
     pose: Option<Vec<f64>>,
@@ -94,7 +94,7 @@ enum IkJson {
 }
 
 pub fn run(args: IkArgs, out: &mut Out) -> CliResult<Outcome> {
-    let robot = Robot::load(&args.robot)?;
+    let robot = args.robot.load()?;
     if args.all && args.method == Method::Numeric {
         return Err(CliError::usage("--all needs the closed form: use --method analytic or auto"));
     }

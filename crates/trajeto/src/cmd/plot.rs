@@ -95,7 +95,12 @@ pub fn run(args: PlotArgs, out: &mut Out) -> CliResult<Outcome> {
         (Some(p), false) => {
             let source = std::sync::Arc::new(trajeto_io::Disk::unbounded());
             let t = Trajectory::read_ref_from(source.as_ref(), &args.input)?;
-            let given = trajeto_app::Given { robot: args.robot.robot.as_deref(), cell: None, needs_cell: false };
+            let given = trajeto_app::Given {
+                robot: args.robot.robot.as_deref(),
+                tip: args.robot.tip.as_deref(),
+                cell: None,
+                needs_cell: false,
+            };
             let project = trajeto_app::Project::for_trajectory(source, &t, &args.input, given)?;
             spatial_figure(&SpatialTrace::of(&t, project.robot()), p, &args.input)?
         }

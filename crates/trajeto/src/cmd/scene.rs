@@ -63,6 +63,9 @@ pub struct RenderArgs {
     /// Draw this robot (a cell's own robot is drawn anyway): a built-in name or a file.
     #[arg(long, value_name = "NAME|FILE")]
     robot: Option<String>,
+    /// A URDF robot's last link, instead of the leaf reached through the most movable joints.
+    #[arg(long, value_name = "LINK", requires = "robot")]
+    tip: Option<String>,
     /// Joints (deg) to draw the robot at; its home by default.
     #[arg(long, num_args = 6, allow_negative_numbers = true, value_name = "Q_DEG")]
     joints: Option<Vec<f64>>,
@@ -137,7 +140,9 @@ pub fn run(command: SceneCommand, out: &mut Out) -> CliResult<Outcome> {
             let outputs = claim(&args.input, "drawing", &args.output)?;
             let cell = Project::open_scene(&disk, &args.input)?;
             let robot = match (&args.robot, cell.robot.is_some()) {
-                (Some(name), _) => Some(Robot::load(name)?.with_mounting(cell.mounting)),
+                (Some(name), _) => {
+                    Some(Robot::load_with_tip(&disk, name, args.tip.as_deref())?.with_mounting(cell.mounting))
+                }
                 (None, true) => Some(cell.robot()?),
                 (None, false) => None,
             };

@@ -43,7 +43,7 @@ fn write(mut t: Trajectory, output: &Path, source: &Path, inputs: &[&Path]) -> C
 fn open_for_robot(path: &Path, robot: &RobotChoice) -> CliResult<(Trajectory, Project)> {
     let source = Arc::new(Disk::unbounded());
     let t = Trajectory::read_ref_from(source.as_ref(), path)?;
-    let given = Given { robot: robot.robot.as_deref(), cell: None, needs_cell: false };
+    let given = Given { robot: robot.robot.as_deref(), tip: robot.tip.as_deref(), cell: None, needs_cell: false };
     let project = Project::for_trajectory(source, &t, path, given)?;
     Ok((t, project))
 }
