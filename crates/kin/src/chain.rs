@@ -296,6 +296,13 @@ impl Chain {
         }
     }
 
+    /// Frames 0…6 (base, links, flange) at `q`, the base placed at `start`.
+    pub(crate) fn frames(&self, start: &Pose, q: &JointVector) -> [Pose; DOF + 1] {
+        let mut frames = [*start; DOF + 1];
+        self.walk(start, q, |k, _, after| frames[k + 1] = after.pose());
+        frames
+    }
+
     /// The DH convention, for a DH table.
     pub fn convention(&self) -> Option<Convention> {
         match self {

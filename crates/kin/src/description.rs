@@ -286,6 +286,25 @@ impl From<Robot> for RobotDescription {
     }
 }
 
+/// The home of a description that gives none: all zeros, each clamped into its joint's
+/// `(min, max)` limits (rad).
+pub(crate) fn default_home(limits: &[(f64, f64); DOF]) -> JointVector {
+    limits.map(|(min, max)| 0.0f64.clamp(min, max))
+}
+
+impl From<&BodyPart> for BodyPartDescription {
+    fn from(b: &BodyPart) -> Self {
+        BodyPartDescription {
+            link: b.link.clone(),
+            frame: b.frame,
+            shape: b.shape,
+            pose: b.pose.to_array(),
+            probe_points_mm: b.probe_points_mm.iter().map(|p| (*p).into()).collect(),
+            surface_mm: b.surface_mm,
+        }
+    }
+}
+
 /// Configurations (rad) where the local-vector model must land on the flange, besides q = 0.
 const CROSS_CHECKS: [JointVector; 2] = [[0.3, -0.7, 1.1, -1.9, 0.5, 2.3], [-2.1, 1.3, -0.4, 0.8, -1.6, -0.9]];
 
@@ -436,7 +455,7 @@ impl Robot {
                 }
                 home
             }
-            None => std::array::from_fn(|i| 0.0f64.clamp(joints[i].min_rad, joints[i].max_rad)),
+            None => default_home(&joints.each_ref().map(|j| (j.min_rad, j.max_rad))),
         };
         let own_ignore_pairs = d.ignore_pairs.len();
         let closed_form = crate::ik::closed_form(&chain);
@@ -559,17 +578,7 @@ impl Robot {
                     vector_mm: p.vector_mm.into(),
                 })
                 .collect(),
-            body: body
-                .iter()
-                .map(|b| BodyPartDescription {
-                    link: b.link.clone(),
-                    frame: b.frame,
-                    shape: b.shape,
-                    pose: b.pose.to_array(),
-                    probe_points_mm: b.probe_points_mm.iter().map(|p| (*p).into()).collect(),
-                    surface_mm: b.surface_mm,
-                })
-                .collect(),
+            body: body.iter().map(BodyPartDescription::from).collect(),
         }
     }
 }

@@ -31,7 +31,7 @@ impl Robot {
     /// Every link frame in the world: index 0 is the base, index k is frame k (after joint k;
     /// frame 6 is the flange).
     pub fn link_frames(&self, q: &JointVector) -> [Pose; DOF + 1] {
-        self.link_frames_from(&self.mounting.base, q)
+        self.chain.frames(&self.mounting.base, q)
     }
 
     /// A sphere that holds every position the TCP can take, in the base frame: its centre on
@@ -47,13 +47,6 @@ impl Robot {
             + (g.frames[DOF].position_mm - g.points[DOF - 1]).norm()
             + self.mounting.tool.position_mm.norm();
         (centre, radius)
-    }
-
-    /// Every link frame, the base placed at `base`.
-    pub(crate) fn link_frames_from(&self, base: &Pose, q: &JointVector) -> [Pose; DOF + 1] {
-        let mut frames = [*base; DOF + 1];
-        self.chain.walk(base, q, |k, _, after| frames[k + 1] = after.pose());
-        frames
     }
 }
 

@@ -8,9 +8,10 @@
 //! axis, or a disc. Radii are fractions of the arm's size (the sum of its offsets),
 //! [`RADIUS_FRACTIONS`], thinner towards the wrist.
 //!
-//! The generated `ignore_pairs` are the links that meet at a joint by construction (adjacent
-//! links, and the two links on either side of one of zero length, as around a spherical
-//! wrist), any pair already touching at home, and `tool` with the links that reach the flange.
+//! The generated `ignore_pairs` are adjacent links, any pair already touching at home (links
+//! that meet at a joint touch in every pose: the two links on either side of one of zero
+//! length, as around a spherical wrist), and `tool` with the links that reach the flange.
+//! A URDF's body gets its pairs by the same rule ([`ignore_pairs`]).
 
 use nalgebra::{Rotation3, Vector3};
 
@@ -60,11 +61,6 @@ fn paths(robot: &Robot) -> [Vec<Vector3<f64>>; DOF + 1] {
     })
 }
 
-/// The path's segments, a lone point as a segment of zero length.
-fn segments(path: &[Vector3<f64>]) -> Vec<(Vector3<f64>, Vector3<f64>)> {
-    if path.len() == 1 { vec![(path[0], path[0])] } else { path.windows(2).map(|w| (w[0], w[1])).collect() }
-}
-
 /// The body and its ignore pairs.
 pub(crate) fn generate(robot: &Robot) -> (Vec<BodyPart>, Vec<(String, String)>) {
     let paths = paths(robot);
@@ -85,15 +81,13 @@ pub(crate) fn generate(robot: &Robot) -> (Vec<BodyPart>, Vec<(String, String)>) 
                 surface_mm: 0.0,
             })
         };
+        let at = |p: Vector3<f64>| Pose::from_parts(nalgebra::Matrix3::identity(), p);
         if k == 0 && local.len() == 1 {
-            part(
-                BodyShape::Cylinder { radius_mm: radii[0], height_mm: radii[0] },
-                Pose::from_parts(nalgebra::Matrix3::identity(), local[0]),
-            );
+            part(BodyShape::Cylinder { radius_mm: radii[0], height_mm: radii[0] }, at(local[0]));
             continue;
         }
         for p in &local {
-            part(BodyShape::Sphere { radius_mm: radii[k] }, Pose::from_parts(nalgebra::Matrix3::identity(), *p));
+            part(BodyShape::Sphere { radius_mm: radii[k] }, at(*p));
         }
         for w in local.windows(2) {
             let along = w[1] - w[0];
@@ -105,48 +99,62 @@ pub(crate) fn generate(robot: &Robot) -> (Vec<BodyPart>, Vec<(String, String)>) 
             );
         }
     }
-    (body, ignore_pairs(robot, &paths, &radii))
+    let pairs = ignore_pairs(&body, &robot.chain().frames(&Pose::IDENTITY, &robot.home()));
+    (body, pairs)
 }
 
-/// Links that meet at a joint, touch at home, or reach the flange (with the tool).
-fn ignore_pairs(
-    robot: &Robot,
-    zero_paths: &[Vec<Vector3<f64>>; DOF + 1],
-    radii: &[f64; DOF + 1],
-) -> Vec<(String, String)> {
-    let home = robot.home();
-    let frames = robot.chain().zero_geometry().frames;
-    let moved = robot.link_frames_from(&Pose::IDENTITY, &home);
-    let at_home: Vec<Vec<Vector3<f64>>> = zero_paths
-        .iter()
-        .enumerate()
-        .map(|(k, path)| {
-            path.iter().map(|p| moved[k].transform_point(&frames[k].inverse().transform_point(p))).collect()
-        })
-        .collect();
-    let shares_point =
-        |a: &[Vector3<f64>], b: &[Vector3<f64>]| a.iter().any(|p| b.iter().any(|q| (p - q).norm() < 1e-9));
-    let clearance = |i: usize, j: usize| {
-        let d = segments(&at_home[i])
-            .iter()
-            .flat_map(|(p0, p1)| {
-                segments(&at_home[j]).into_iter().map(move |(q0, q1)| segment_distance(p0, p1, &q0, &q1))
-            })
-            .fold(f64::INFINITY, f64::min);
-        d - (radii[i] + radii[j]) * (1.0 + TOUCH_MARGIN)
-    };
-    let mut pairs = Vec::new();
-    for i in 0..=DOF {
-        for j in i + 1..=DOF {
-            if j == i + 1 || shares_point(&zero_paths[i], &zero_paths[j]) || clearance(i, j) < 0.0 {
-                pairs.push((link_name(i), link_name(j)));
-            }
+/// A capsule that holds a solid, in the solid's frame: a sphere's centre, a cylinder's axis,
+/// a box's long axis through its middle, and the radius about it (as the planar test's
+/// default probes).
+fn bounding_capsule(shape: &BodyShape) -> (Vector3<f64>, Vector3<f64>, f64) {
+    match *shape {
+        BodyShape::Sphere { radius_mm } => (Vector3::zeros(), Vector3::zeros(), radius_mm),
+        BodyShape::Cylinder { radius_mm, height_mm } => {
+            (Vector3::zeros(), Vector3::new(0.0, 0.0, height_mm), radius_mm)
+        }
+        BodyShape::Box { x_mm, y_mm, z_mm } => {
+            let dims = [x_mm, y_mm, z_mm];
+            let long = (0..3).max_by(|&a, &b| dims[a].total_cmp(&dims[b])).unwrap_or(0);
+            let centre = Vector3::new(x_mm, y_mm, z_mm) / 2.0;
+            let half = Vector3::ith(long, dims[long] / 2.0);
+            let others: f64 = (0..3).filter(|&i| i != long).map(|i| dims[i] * dims[i]).sum();
+            (centre - half, centre + half, 0.5 * others.sqrt())
         }
     }
-    let flange = zero_paths[DOF].last().copied().unwrap_or_default();
-    for (k, path) in zero_paths.iter().enumerate() {
-        if path.iter().any(|p| (p - flange).norm() < 1e-9) {
-            pairs.push((link_name(k), TOOL.to_string()));
+}
+
+/// The link pairs a body's self-collision test skips: links on the same or adjacent frames,
+/// links whose solids already touch at home (their bounding capsules, with
+/// [`TOUCH_MARGIN`]: links that meet at a joint touch in every pose), and `tool` with every
+/// link that reaches the flange. `frames` are the frames at home.
+pub(crate) fn ignore_pairs(parts: &[BodyPart], frames: &[Pose; DOF + 1]) -> Vec<(String, String)> {
+    let capsules: Vec<(Vector3<f64>, Vector3<f64>, f64)> = parts
+        .iter()
+        .map(|part| {
+            let (a, b, r) = bounding_capsule(&part.shape);
+            let place = frames[part.frame.min(DOF)].compose(&part.pose);
+            (place.transform_point(&a), place.transform_point(&b), r)
+        })
+        .collect();
+    let flange = frames[DOF].position_mm;
+    let mut pairs: Vec<(String, String)> = Vec::new();
+    let mut add = |a: &str, b: &str| {
+        let known = pairs.iter().any(|(x, y)| (x == a && y == b) || (x == b && y == a));
+        if a != b && !known {
+            pairs.push((a.to_string(), b.to_string()));
+        }
+    };
+    for (i, p) in parts.iter().enumerate() {
+        let (a, b, r) = capsules[i];
+        if segment_distance(&a, &b, &flange, &flange) < r * (1.0 + TOUCH_MARGIN) {
+            add(&p.link, TOOL);
+        }
+        for (j, q) in parts.iter().enumerate().skip(i + 1) {
+            let (c, d, s) = capsules[j];
+            let touching = segment_distance(&a, &b, &c, &d) < (r + s) * (1.0 + TOUCH_MARGIN);
+            if p.frame.abs_diff(q.frame) <= 1 || touching {
+                add(&p.link, &q.link);
+            }
         }
     }
     pairs

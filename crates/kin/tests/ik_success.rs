@@ -1,7 +1,10 @@
 //! Success rate of the numeric inverse kinematics with default options on seeded random
 //! reachable targets: a random configuration within the limits gives the target pose, and
 //! the seed is that configuration moved by up to ±20° per joint, clamped into the limits.
-//! The speed of the same solves is measured in `benches/kinematics.rs`, not here.
+//! The thesis's two robots, and arms of every chain form from `examples/robots/`: the UR5 and
+//! UR10 (no closed form: their wrist is offset) as DH tables and the UR5 as URDF, the Puma,
+//! KR 5 and IRB 140, the random modified-DH arm, a KUKA and the random arm as URDF general
+//! chains. The speed of the same solves is measured in `benches/kinematics.rs`, not here.
 
 #![allow(clippy::print_stderr)] // the tests report their figures on stderr (`-- --nocapture`)
 
@@ -19,8 +22,10 @@ struct Outcome {
     failures: Vec<(JointVector, JointVector, f64, f64)>,
 }
 
+/// `name` is a built-in robot or a file under `examples/robots/`.
 fn run(name: &str, seed: u64) -> Outcome {
-    let robot = Robot::builtin(name).expect("built-in robot");
+    let path = format!("{}/../../examples/robots/{name}", env!("CARGO_MANIFEST_DIR"));
+    let robot = if Robot::is_builtin(name) { Robot::builtin(name) } else { Robot::load(&path) }.expect("a robot");
     let options = IkOptions::default();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let offset = SEED_OFFSET_DEG.to_radians();
@@ -62,16 +67,43 @@ fn run(name: &str, seed: u64) -> Outcome {
     outcome
 }
 
+/// Runs `name`'s targets and requires [`REQUIRED_RATE`].
+fn assert_converges(name: &str, seed: u64) {
+    let outcome = run(name, seed);
+    let rate = outcome.converged as f64 / TARGETS as f64;
+    assert!(rate >= REQUIRED_RATE, "{name}: {:.1} % < {:.1} %", 100.0 * rate, 100.0 * REQUIRED_RATE);
+}
+
 #[test]
 fn manutec_converges_from_seeds_within_20_degrees() {
-    let outcome = run("manutec-r3", 2024);
-    let rate = outcome.converged as f64 / TARGETS as f64;
-    assert!(rate >= REQUIRED_RATE, "manutec-r3: {:.1} % < {:.1} %", 100.0 * rate, 100.0 * REQUIRED_RATE);
+    assert_converges("manutec-r3", 2024);
 }
 
 #[test]
 fn kraft_converges_from_seeds_within_20_degrees() {
-    let outcome = run("kraft", 2025);
-    let rate = outcome.converged as f64 / TARGETS as f64;
-    assert!(rate >= REQUIRED_RATE, "kraft: {:.1} % < {:.1} %", 100.0 * rate, 100.0 * REQUIRED_RATE);
+    assert_converges("kraft", 2025);
+}
+
+/// The arm the issue names: no closed form (axes 4 and 6 are parallel), so the numeric
+/// method must not give up.
+#[test]
+fn ur5_converges_from_seeds_within_20_degrees() {
+    assert_converges("ur5.toml", 2026);
+    assert_converges("urdf/ur5.urdf", 2027);
+}
+
+#[test]
+fn every_chain_form_converges_from_seeds_within_20_degrees() {
+    let arms = [
+        ("ur10.toml", 2028),
+        ("puma560.toml", 2029),
+        ("kr5.toml", 2030),
+        ("irb140.toml", 2031),
+        ("random-mdh.toml", 2032),
+        ("urdf/kr16_2.urdf", 2033),
+        ("urdf/random-6r.urdf", 2034),
+    ];
+    for (name, seed) in arms {
+        assert_converges(name, seed);
+    }
 }

@@ -325,6 +325,8 @@ impl Generator<'_> {
             limits: LimitPolicy::Hold,
             max_step_deg: params.max_step_deg.is_finite().then_some(params.max_step_deg),
             record_iterations: true,
+            // A restart would make the stored path jump; the generator halves the interval.
+            restarts: 0,
         };
         let failure = |position_error_mm, orientation_error_deg, cause| {
             Box::new(Failure {

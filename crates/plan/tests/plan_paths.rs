@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use nalgebra::Vector3;
 use trajeto_io::Disk;
 use trajeto_kin::{JointVector, Pose, Robot, pose_error};
-use trajeto_plan::path::{PathKind, PositionPath};
+use trajeto_plan::path::{Direction, PathKind, Plane, PositionPath};
 use trajeto_plan::{Cause, Job, Parameters, Plan, PlanOptions, Segment, Task, plan};
 
 fn load(dir: &str, name: &str) -> Task {
@@ -136,4 +136,45 @@ fn a_binding_joint_limit_is_named() {
     let failure = result.failure.as_ref().expect("joint 2's −20° stops it");
     assert_eq!(failure.cause, Cause::JointLimits { joints: vec![2] }, "{failure:?}");
     assert!(failure.cause.to_string().contains("J2"));
+}
+
+/// The planner on arms of every chain form (standard and modified DH, a URDF's general chain
+/// with the tip given as in a task file): a line, a semicircle and a line back, planned
+/// completely, on their paths, within the limits.
+#[test]
+fn any_chain_form_plans_on_its_paths() {
+    let examples = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/robots");
+    let arms = [
+        ("puma560.toml", None, [10.0, 45.0, -180.0, 10.0, 45.0, 20.0]),
+        ("random-mdh.toml", None, [90.0, 50.0, 30.0, 80.0, 0.0, 50.0]),
+        ("urdf/kr16_2.urdf", Some("tool0"), [50.0, -10.0, 90.0, -40.0, -90.0, -60.0]),
+    ];
+    for (file, tip, start_deg) in arms {
+        let path = examples.join(file).display().to_string();
+        let tip_line = tip.map(|t| format!("tip = {t:?}\n")).unwrap_or_default();
+        let text = format!(
+            "robot = {path:?}\n{tip_line}start_deg = {start_deg:?}\n[[segment]]\nto = [0, 0, 0, 0, 0, 0]\npath = \"linear\"\n"
+        );
+        let mut task = Task::from_toml_str(&text, file).expect("task");
+        assert_eq!(task.tip.as_deref(), tip);
+        let robot = task.load_robot_from(&Disk::unbounded(), file).expect("robot");
+        let start = robot.tcp_pose(&robot.joints_from_deg(&start_deg).unwrap()).to_array();
+        let moved =
+            |dx: f64, dy: f64, dz: f64| [start[0] + dx, start[1] + dy, start[2] + dz, start[3], start[4], start[5]];
+        task.segments = vec![
+            Segment::new(moved(80.0, 0.0, 0.0), PathKind::Linear),
+            Segment::new(
+                moved(80.0, 120.0, 0.0),
+                PathKind::Semicircle { plane: Plane::Xy, direction: Direction::Positive },
+            ),
+            Segment::new(moved(0.0, 0.0, 60.0), PathKind::Linear),
+        ];
+        let result = plan(&robot, &task, &PlanOptions::default(), &mut Job::unattended()).expect("plan");
+        assert!(result.complete(), "{file} ({}): {:?}", robot.chain().form_name(), result.failure);
+        for (seg, (curved, worst)) in result.segments.iter().zip(deviations(&robot, &task, &result)) {
+            let limit = if curved { 5.0 } else { 1.0 };
+            assert!(worst <= limit, "{file} segment {}: {worst:.3} mm off the path", seg.index);
+        }
+        assert!(result.points.iter().all(|q| robot.check_limits(q).is_ok()), "{file}");
+    }
 }

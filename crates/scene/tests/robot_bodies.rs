@@ -74,3 +74,59 @@ fn simulation_3_collision_of_table_8_5_is_base_against_forearm() {
     let before = self_contacts(&robot, [6.0, 20.0, -5.0, -6.0, 70.0, 1.0], 0.05, Engine::Exact);
     assert!(before.is_empty(), "{before:?}");
 }
+
+/// The example arms of every chain form, with bodies generated from their links, and every
+/// robot exported as URDF and read back (its body then comes from the URDF's primitives):
+/// free of themselves at home with both engines.
+#[test]
+fn generated_and_urdf_bodies_are_free_of_themselves_at_home() {
+    let examples = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/robots");
+    let mut robots: Vec<Robot> = Robot::builtin_names().map(|n| Robot::builtin(n).unwrap()).collect();
+    let files = ["puma560.toml", "ur5.toml", "ur10.toml", "kr5.toml", "irb140.toml", "random-mdh.toml"]
+        .map(String::from)
+        .into_iter()
+        .chain(["kr16_2", "kr120r2500pro", "kr6r900sixx", "ur5", "random-6r"].map(|f| format!("urdf/{f}.urdf")));
+    for file in files {
+        let robot = Robot::load(examples.join(&file).to_str().unwrap()).unwrap();
+        assert!(robot.body_generated(), "{file}");
+        robots.push(robot);
+    }
+    let exported: Vec<Robot> = robots
+        .iter()
+        .map(|r| {
+            let source = trajeto_io::Memory::new().with_file("r.urdf", trajeto_kin::urdf::to_urdf(r));
+            Robot::load_from(&source, "r.urdf").unwrap()
+        })
+        .collect();
+    for robot in robots.iter().chain(&exported) {
+        let home = robot.home().map(f64::to_degrees);
+        for engine in [Engine::Thesis, Engine::Exact] {
+            let contacts = self_contacts(robot, home, 0.0, engine);
+            assert!(contacts.is_empty(), "{} ({}) {engine}: {contacts:?}", robot.name(), robot.chain().form_name());
+        }
+    }
+}
+
+/// The cell tests on a general chain: an obstacle where a KUKA's forearm is at home is hit by
+/// that link, and missed once the arm turns away.
+#[test]
+fn a_general_chain_meets_an_obstacle() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/robots/urdf/kr16_2.urdf");
+    let robot = Robot::load(path.to_str().unwrap()).unwrap();
+    let elbow = robot.link_frames(&robot.home())[3].position_mm;
+    let text = format!(
+        "robot = \"{}\"\ntip = \"tool0\"\n[[obstacle]]\nname = \"post\"\nshape = {{ sphere = {{ radius_mm = 60 }} }}\npose = [{}, {}, {}, 0, 0, 0]\n",
+        path.display(),
+        elbow.x + 300.0,
+        elbow.y,
+        elbow.z
+    );
+    let cell = Cell::from_toml_str(&text, "cell.toml").unwrap();
+    assert_eq!(cell.tip.as_deref(), Some("tool0"));
+    assert_eq!(cell.robot().unwrap().tcp_pose(&robot.home()), robot.tcp_pose(&robot.home()));
+    let checker = Checker::new(&robot, &cell);
+    let hits = checker.check(&robot.home(), &[CollisionTest::RobotEnvironment], 0.0, Engine::Exact);
+    assert!(hits.iter().any(|c| c.parts[0] == "link3"), "{hits:?}");
+    let turned = deg([90.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    assert!(checker.check(&turned, &[CollisionTest::RobotEnvironment], 0.0, Engine::Exact).is_empty());
+}

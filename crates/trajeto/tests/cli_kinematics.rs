@@ -135,3 +135,98 @@ fn ik_all_gives_every_configuration() {
         &["no analytic"],
     );
 }
+
+fn fk_xyz(robot: &str, extra: &[&str], q: &[&str]) -> Vec<f64> {
+    let mut args = vec!["fk", "--robot", robot, "--json"];
+    args.extend(extra);
+    args.extend(q);
+    let o = run(&args, "");
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let v: Value = serde_json::from_str(stdout(&o).trim()).expect("a JSON line");
+    v["xyz_mm"].as_array().expect("xyz_mm").iter().map(|x| x.as_f64().expect("a number")).collect()
+}
+
+fn close(a: &[f64], b: &[f64]) -> bool {
+    a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-9)
+}
+
+/// A URDF is a robot wherever one is asked for; `robot import` writes its description and
+/// `robot export` writes any robot's URDF, each giving the same forward kinematics.
+#[test]
+fn urdf_robots_import_and_export() {
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = "examples/robots/urdf/kr16_2.urdf";
+    let q = ["10", "-30", "40", "20", "30", "40"];
+    let o = run(&["robot", "show", urdf], "");
+    let text = stdout(&o);
+    assert!(
+        text.contains("general chain") && text.contains("generated from the links") && text.contains("mesh"),
+        "{text}"
+    );
+    assert!(text.contains("closed-form IK: yes"), "{text}");
+
+    let toml = dir.path().join("kr16.toml");
+    let o = run(&["robot", "import", urdf, "-o", toml.to_str().unwrap()], "");
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    assert!(close(&fk_xyz(toml.to_str().unwrap(), &[], &q), &fk_xyz(urdf, &[], &q)));
+    let copy = dir.path().join("copy.urdf");
+    std::fs::copy(common::root().join(urdf), &copy).unwrap();
+    assert_fails_with(
+        &run(&["robot", "import", copy.to_str().unwrap(), "-o", copy.to_str().unwrap()], ""),
+        &["overwrite"],
+    );
+    assert_fails_with(&run(&["robot", "import", "robots/kraft.toml", "-o", "/dev/null"], ""), &["reads a URDF"]);
+
+    let exported = dir.path().join("manutec.urdf");
+    let o = run(&["robot", "export", "manutec-r3", "-o", exported.to_str().unwrap()], "");
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    assert!(close(&fk_xyz(exported.to_str().unwrap(), &[], &q), &fk_xyz("manutec-r3", &[], &q)));
+    let o = run(&["robot", "show", exported.to_str().unwrap()], "");
+    assert!(stdout(&o).contains("standard DH") && !stdout(&o).contains("generated from the links"), "{}", stdout(&o));
+
+    // The tip: the UR5's ee_link is 0.0823 m beyond wrist 3 along y, as tool0.
+    let ur5 = "examples/robots/urdf/ur5.urdf";
+    assert!(close(&fk_xyz(ur5, &["--tip", "ee_link"], &q), &fk_xyz(ur5, &[], &q)));
+    assert_fails_with(
+        &run(&["fk", "--robot", ur5, "--tip", "nowhere", "0", "0", "0", "0", "0", "0"], ""),
+        &["no link `nowhere`"],
+    );
+    assert_fails_with(
+        &run(
+            &[
+                "fk",
+                "--robot",
+                "crates/kin/tests/fixtures/urdf_bad/prismatic_joint_in_chain.urdf",
+                "0",
+                "0",
+                "0",
+                "0",
+                "0",
+                "0",
+            ],
+            "",
+        ),
+        &["joint `joint_3` is prismatic"],
+    );
+}
+
+/// The closed form on any spherical wrist, and the numeric method where there is none.
+#[test]
+fn ik_on_any_arm() {
+    let puma = "examples/robots/puma560.toml";
+    let o = run(&["ik", "--robot", puma, "--pose", "500", "200", "600", "10", "100", "40", "--all", "--json"], "");
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    assert!(!v["solutions_deg"].as_array().unwrap().is_empty(), "{v}");
+    let ur5 = "examples/robots/urdf/ur5.urdf";
+    let pose = ["400", "100", "300", "180", "0", "90"];
+    let mut args = vec!["ik", "--robot", ur5, "--method", "analytic", "--pose"];
+    args.extend(pose);
+    assert_fails_with(&run(&args, ""), &["axes 4 and 6 are parallel and 94.65 mm apart", "numeric"]);
+    let mut args = vec!["ik", "--robot", ur5, "--json", "--seed", "0", "-90", "90", "-90", "-90", "0", "--pose"];
+    args.extend(pose);
+    let o = run(&args, "");
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let v: Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    assert!(v["position_error_mm"].as_f64().unwrap() < 1e-6, "{v}");
+}

@@ -72,6 +72,10 @@ pub struct AnalyticSolution {
 const MEET_MM: f64 = 1e-6;
 /// Two axes whose directions differ by less than this (|u × v|) are parallel.
 const PARALLEL: f64 = 1e-9;
+/// A solution is kept when forward kinematics puts it this close to the target (times the
+/// arm's size, mm; and rad): exact ones come within 1e-12, and a polynomial's near-miss root
+/// (a target just beyond a fold of the workspace) stays farther.
+const ACCEPT: f64 = 1e-9;
 /// At the wrist singularity axes 4 and 6 are aligned to this (|u × v|).
 const SINGULAR: f64 = 1e-9;
 
@@ -297,10 +301,12 @@ impl ClosedForm {
                 }
             }
         }
-        let mut out = Few::new();
+        let mut out: Few<ArmSolution, 8> = Few::new();
         for q in found.iter() {
             let centre = self.wrist_centre(&q);
-            if (centre - pw).norm() <= 1e-6 * self.size_mm {
+            // Two roots polished onto one solution count once.
+            let known = out.iter().any(|(p, _, _)| p.iter().zip(&q).all(|(a, b)| wrap(a - b).abs() < 1e-7));
+            if (centre - pw).norm() <= ACCEPT * self.size_mm && !known {
                 out.push(self.labels(q, pw));
             }
         }
@@ -351,9 +357,34 @@ impl ClosedForm {
             }
             let q2 = (n_s * delta.signum()).atan2(n_c * delta.signum());
             let u = a2.turn_point(q2, &a3.turn_point(q3, &self.wrist));
-            out.push([turn_onto(&a1, &u, pw), q2, q3]);
+            out.push(self.polished([turn_onto(&a1, &u, pw), q2, q3], pw));
         }
         out
+    }
+
+    /// Joints 1–3 refined by Newton's method on the wrist centre's position, to the last
+    /// digits a polynomial root leaves uncertain.
+    fn polished(&self, mut q: [f64; 3], pw: &Vector3<f64>) -> [f64; 3] {
+        // Quadratic convergence from a simple root; near a double root (an arm close to its
+        // elbow singularity) each step halves the error, hence the budget.
+        for _ in 0..40 {
+            let centre = self.wrist_centre(&q);
+            let error = pw - centre;
+            if error.norm() <= 1e-13 * self.size_mm {
+                break;
+            }
+            // Column k: axis k (moved by the joints before it) × (centre − a point on it).
+            let placed: [Axis; 3] = std::array::from_fn(|k| {
+                (0..k).rev().fold(self.axes[k], |axis, earlier| {
+                    let by = &self.axes[earlier];
+                    Axis { w: turn(&by.w, q[earlier], &axis.w), r: by.turn_point(q[earlier], &axis.r) }
+                })
+            });
+            let jacobian = Matrix3::from_columns(&placed.map(|a| a.w.cross(&(centre - a.r))));
+            let Some(step) = jacobian.lu().solve(&error) else { break };
+            q = std::array::from_fn(|k| q[k] + step[k]);
+        }
+        q
     }
 
     /// Joints 4–6 that make the rotation `w` (= R4·R5·R6); at the wrist singularity joint 4
@@ -528,7 +559,7 @@ impl Robot {
             for (wrist, q456) in wrists {
                 let q: JointVector = std::array::from_fn(|i| wrap(if i < 3 { q123[i] } else { q456[i - 3] }));
                 let (e_pos, e_rot) = pose_error(&self.tcp_pose(&q), target);
-                if e_pos > 1e-6 * form.size_mm || e_rot > 1e-6 {
+                if e_pos > ACCEPT * form.size_mm || e_rot > ACCEPT {
                     continue;
                 }
                 let before = out.len();

@@ -9,8 +9,10 @@ use super::mm_from_m;
 use crate::chain::{Chain, Convention, GeneralChain, GeneralJoint};
 use crate::description::{
     BodyPartDescription, DEFAULT_ACCEL_DEG_S2, DEFAULT_SPEED_DEG_S, JointDescription, JointGeometry, RobotDescription,
+    default_home,
 };
-use crate::robot::BodyShape;
+use crate::generated_body::ignore_pairs;
+use crate::robot::{BodyPart, BodyShape};
 use crate::{DOF, KinError, Pose, Robot, UrdfProblem, rpy_matrix};
 
 /// ROS-Industrial's name for the flange link: the tip when several leaves tie.
@@ -145,7 +147,11 @@ pub fn description_from_urdf(
         .collect();
 
     let mut notes = Vec::new();
-    let body = tree.body(&urdf, &movable, &chain, &mut notes);
+    let parts = tree.body(&urdf, &movable, &chain, &mut notes);
+    let limits: [(f64, f64); DOF] =
+        std::array::from_fn(|k| (urdf.joints[movable[k]].limit.lower, urdf.joints[movable[k]].limit.upper));
+    let frames_at_home = chain.frames(&Pose::IDENTITY, &default_home(&limits));
+    let ignore_pairs = ignore_pairs(&parts, &frames_at_home).into_iter().map(|(a, b)| [a, b]).collect();
     let flange = match &chain {
         Chain::General(g) if *g.flange() != Pose::IDENTITY => Some(g.flange().to_array()),
         _ => None,
@@ -159,10 +165,10 @@ pub fn description_from_urdf(
         base: [0.0; 6],
         tool: [0.0; 6],
         flange,
-        ignore_pairs: body.ignore_pairs,
+        ignore_pairs,
         joints: joint_descriptions,
         points: Vec::new(),
-        body: body.parts,
+        body: parts.iter().map(BodyPartDescription::from).collect(),
     };
     Ok((description, notes))
 }
@@ -205,12 +211,6 @@ struct Tree {
     ends: Vec<(usize, usize)>,
     /// True for each joint that is not fixed.
     moves: Vec<bool>,
-}
-
-/// The body read from collision geometry.
-struct Body {
-    parts: Vec<BodyPartDescription>,
-    ignore_pairs: Vec<[String; 2]>,
 }
 
 impl Tree {
@@ -317,8 +317,9 @@ impl Tree {
     }
 
     /// Box, cylinder, sphere and capsule collision geometry in the chain's frames (their
-    /// poses at q = 0 relate a link to its frame); empty when a moving link has none.
-    fn body(&self, urdf: &urdf_rs::Robot, movable: &[usize], chain: &Chain, notes: &mut Vec<String>) -> Body {
+    /// poses at q = 0 relate a link to its frame); empty (to be generated) when a moving link
+    /// has none.
+    fn body(&self, urdf: &urdf_rs::Robot, movable: &[usize], chain: &Chain, notes: &mut Vec<String>) -> Vec<BodyPart> {
         let links = self.zero_poses(urdf);
         let frames = chain.zero_geometry().frames;
         // The name each frame's solids take: the chain link that carries them.
@@ -349,11 +350,11 @@ impl Tree {
                     continue;
                 }
                 covered[frame] = true;
-                parts.extend(solids.into_iter().map(|(shape, pose)| BodyPartDescription {
+                parts.extend(solids.into_iter().map(|(shape, pose)| BodyPart {
                     link: frame_names[frame].clone(),
                     frame,
                     shape,
-                    pose: pose.to_array(),
+                    pose,
                     probe_points_mm: Vec::new(),
                     surface_mm: 0.0,
                 }));
@@ -367,12 +368,9 @@ impl Tree {
                     bare.join(", ")
                 ));
             }
-            return Body { parts: Vec::new(), ignore_pairs: Vec::new() };
+            return Vec::new();
         }
-        let mut ignore_pairs: Vec<[String; 2]> =
-            (0..DOF).map(|k| [frame_names[k].clone(), frame_names[k + 1].clone()]).collect();
-        ignore_pairs.push([frame_names[DOF].clone(), "tool".to_string()]);
-        Body { parts, ignore_pairs }
+        parts
     }
 }
 
