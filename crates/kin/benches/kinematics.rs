@@ -2,6 +2,11 @@
 //!
 //! `cargo bench -p trajeto-kin --bench kinematics -- --warm-up-time 1 --measurement-time 3`
 //!
+//! Beside the thesis's two robots, one arm of each chain form with a spherical wrist: the
+//! Puma 560 as its standard DH table (`examples/robots/puma560.toml`), the same Puma written
+//! as a modified (Craig) table by `Chain::as_dh`, and the KUKA KR 16-2's URDF, a general
+//! chain; and the time to read a URDF into a robot.
+//!
 //! Each benchmark cycles through a set of [`INPUTS`] precomputed inputs, so the figure is the
 //! mean over many configurations rather than one lucky one. Targets (release build):
 //! FK ≤ 100 ns, Jacobian ≤ 200 ns, analytic IK (all solutions) ≤ 1 µs, numeric IK from a seed
@@ -19,8 +24,9 @@ use criterion::{BenchmarkId, Criterion, criterion_group};
 use nalgebra::Matrix6;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use trajeto_io::{Disk, Memory, Source, TEXT_FILE_LIMIT};
 use trajeto_kin::pinv::{damped_least_squares, greville};
-use trajeto_kin::{IkOptions, JointVector, Pose, Robot};
+use trajeto_kin::{Convention, IkOptions, JointGeometry, JointVector, Pose, Robot};
 
 /// Inputs per benchmark; a power of two so the index wraps with a mask.
 const INPUTS: usize = 256;
@@ -29,7 +35,39 @@ const IK_TARGETS: usize = 1000;
 /// Repetitions of each solve in that timing (the mean of them is one sample).
 const IK_REPEATS: usize = 20;
 const SEED_OFFSET_DEG: f64 = 20.0;
-const ROBOTS: [&str; 2] = ["manutec-r3", "kraft"];
+/// The robots benchmarked, by label: see [`robot`].
+const ROBOTS: [&str; 5] = ["manutec-r3", "kraft", "puma560", "puma560-mdh", "kr16_2-urdf"];
+/// Those with a closed form.
+const CLOSED_FORM: [&str; 4] = ["manutec-r3", "puma560", "puma560-mdh", "kr16_2-urdf"];
+
+fn example(file: &str) -> String {
+    format!("{}/../../examples/robots/{file}", env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A robot by its bench label: a built-in, an example file, or the Puma as a modified table.
+fn robot(label: &str) -> Robot {
+    match label {
+        "puma560" => Robot::load(&example("puma560.toml")).unwrap(),
+        "kr16_2-urdf" => Robot::load(&example("urdf/kr16_2.urdf")).unwrap(),
+        "puma560-mdh" => {
+            let puma = robot("puma560");
+            let rows = puma.chain().as_dh(Convention::Modified).expect("the Puma is a modified table too");
+            let mut d = puma.to_description();
+            d.convention = Some(Convention::Modified);
+            for (j, row) in d.joints.iter_mut().zip(rows) {
+                j.geometry = JointGeometry::Dh {
+                    d_mm: row.d_mm(),
+                    a_mm: row.a_mm(),
+                    alpha_deg: row.alpha_rad().to_degrees(),
+                    theta_offset_deg: row.theta_offset_rad().to_degrees(),
+                    axis: None,
+                };
+            }
+            Robot::from_description(d, "puma560-mdh").unwrap()
+        }
+        name => Robot::builtin(name).unwrap(),
+    }
+}
 
 fn random_q(robot: &Robot, rng: &mut ChaCha8Rng) -> JointVector {
     std::array::from_fn(|i| rng.random_range(robot.joints()[i].min_rad..=robot.joints()[i].max_rad))
@@ -70,7 +108,7 @@ fn cycle<T, R>(b: &mut criterion::Bencher<'_>, inputs: &[T], mut f: impl FnMut(&
 fn forward(c: &mut Criterion) {
     let mut group = c.benchmark_group("fk");
     for name in ROBOTS {
-        let robot = Robot::builtin(name).unwrap();
+        let robot = robot(name);
         let qs = configurations(&robot, 1, INPUTS);
         group.bench_function(BenchmarkId::new("tcp_pose", name), |b| cycle(b, &qs, |q| robot.tcp_pose(q)));
     }
@@ -80,7 +118,7 @@ fn forward(c: &mut Criterion) {
 fn jacobian(c: &mut Criterion) {
     let mut group = c.benchmark_group("jacobian");
     for name in ROBOTS {
-        let robot = Robot::builtin(name).unwrap();
+        let robot = robot(name);
         let qs = configurations(&robot, 2, INPUTS);
         group.bench_function(BenchmarkId::new("world", name), |b| cycle(b, &qs, |q| robot.jacobian(q)));
     }
@@ -101,22 +139,36 @@ fn inverse(c: &mut Criterion) {
     let mut group = c.benchmark_group("ik");
     let options = IkOptions::default();
     for name in ROBOTS {
-        let robot = Robot::builtin(name).unwrap();
+        let robot = robot(name);
         let problems = ik_problems(&robot, 4, INPUTS);
         group.bench_function(BenchmarkId::new("numeric_seed_20deg", name), |b| {
             cycle(b, &problems, |(target, seed)| robot.ik_numeric(target, seed, &options))
         });
     }
-    let robot = Robot::builtin("manutec-r3").unwrap();
-    let targets: Vec<(Pose, f64)> =
-        configurations(&robot, 5, INPUTS).iter().map(|q| (robot.tcp_pose(q), q[3])).collect();
-    group.bench_function(BenchmarkId::new("analytic_all", "manutec-r3"), |b| {
-        cycle(b, &targets, |(target, hint)| robot.ik_analytic(target, *hint))
-    });
+    for name in CLOSED_FORM {
+        let robot = robot(name);
+        let targets: Vec<(Pose, f64)> =
+            configurations(&robot, 5, INPUTS).iter().map(|q| (robot.tcp_pose(q), q[3])).collect();
+        group.bench_function(BenchmarkId::new("analytic_all", name), |b| {
+            cycle(b, &targets, |(target, hint)| robot.ik_analytic(target, *hint))
+        });
+    }
     group.finish();
 }
 
-criterion_group!(benches, forward, jacobian, pseudoinverse, inverse);
+/// A URDF's text into a robot (the chain, its DH table when there is one, the body).
+fn urdf_load(c: &mut Criterion) {
+    let mut group = c.benchmark_group("urdf_load");
+    for file in ["kr16_2", "ur5"] {
+        let path = example(&format!("urdf/{file}.urdf"));
+        let text = Disk::unbounded().read(std::path::Path::new(&path), TEXT_FILE_LIMIT).unwrap();
+        let source = Memory::new().with_file("arm.urdf", text);
+        group.bench_function(file, |b| b.iter(|| Robot::load_from(black_box(&source), "arm.urdf").unwrap()));
+    }
+    group.finish();
+}
+
+criterion_group!(benches, forward, jacobian, pseudoinverse, inverse, urdf_load);
 
 /// Times each numeric solve on its own and prints the distribution over the targets.
 fn ik_distribution() {
@@ -125,8 +177,8 @@ fn ik_distribution() {
         "\nnumeric IK per solve, {IK_TARGETS} targets each, seed within ±{SEED_OFFSET_DEG}° (mean of {IK_REPEATS} repeats per target):"
     );
     // The seeds of tests/ik_success.rs, so the timed solves are the tested ones.
-    for (name, rng_seed) in [("manutec-r3", 2024), ("kraft", 2025)] {
-        let robot = Robot::builtin(name).unwrap();
+    for (name, rng_seed) in [("manutec-r3", 2024), ("kraft", 2025), ("puma560", 2029), ("kr16_2-urdf", 2033)] {
+        let robot = robot(name);
         let problems = ik_problems(&robot, rng_seed, IK_TARGETS);
         let mut times_ns = Vec::with_capacity(IK_TARGETS);
         let mut converged = Vec::with_capacity(IK_TARGETS);
@@ -149,7 +201,7 @@ fn ik_distribution() {
         let mut iters: Vec<usize> = converged.iter().map(|c| c.1).collect();
         iters.sort_unstable();
         println!(
-            "  {name:10}  all: median {:7.0} ns  p90 {:7.0} ns  p99 {:8.0} ns  max {:8.0} ns | converged {}/{IK_TARGETS}: median {:7.0} ns, {} iterations",
+            "  {name:12}  all: median {:7.0} ns  p90 {:7.0} ns  p99 {:8.0} ns  max {:8.0} ns | converged {}/{IK_TARGETS}: median {:7.0} ns, {} iterations",
             pct(&times_ns, 0.5),
             pct(&times_ns, 0.9),
             pct(&times_ns, 0.99),

@@ -11,7 +11,7 @@
 //! The generated `ignore_pairs` are adjacent links, any pair already touching at home (links
 //! that meet at a joint touch in every pose: the two links on either side of one of zero
 //! length, as around a spherical wrist), and `tool` with the links that reach the flange.
-//! A URDF's body gets its pairs by the same rule ([`ignore_pairs`]).
+//! A URDF's body of primitives gets its pairs by the same rule.
 
 use nalgebra::{Rotation3, Vector3};
 

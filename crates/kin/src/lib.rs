@@ -5,7 +5,7 @@ mod description;
 mod dh_table;
 mod error;
 mod fk;
-mod generated_body;
+pub mod generated_body;
 mod geometry;
 pub mod ik;
 mod jacobian;

@@ -7,4 +7,4 @@ mod subproblems;
 
 pub use analytic::{AnalyticSolution, Configuration, Elbow, Shoulder, Wrist};
 pub(crate) use analytic::{ClosedForm, closed_form};
-pub use numeric::{IkOptions, IkSolution, Inverse, LimitPolicy, MAX_ITERATIONS};
+pub use numeric::{IkOptions, IkSolution, Inverse, LimitPolicy, MAX_ITERATIONS, MAX_RESTARTS, RESTART_STEP_DEG};

@@ -69,27 +69,28 @@ pub fn description_from_urdf(
 
     // Fixed joints fold into the next movable joint's origin, and after the last into the flange.
     let mut pending = Pose::IDENTITY;
-    let mut joints = Vec::with_capacity(DOF);
+    let mut joints = [GeneralJoint { origin: Pose::IDENTITY, axis: Vector3::z() }; DOF];
+    let mut next = joints.iter_mut();
     for &j in &path {
         let joint = &urdf.joints[j];
         let origin = pending.compose(&origin_pose(&joint.origin));
-        if joint.joint_type == JointType::Fixed {
-            pending = origin;
-            continue;
-        }
         let axis = Vector3::from(*joint.axis.xyz);
         if !origin.is_finite() || axis.iter().any(|v| !v.is_finite()) {
             return Err(refuse(UrdfProblem::NotFinite { joint: joint.name.clone() }));
         }
+        if joint.joint_type == JointType::Fixed {
+            pending = origin;
+            continue;
+        }
         if axis.norm() < 1e-12 {
             return Err(refuse(UrdfProblem::ZeroAxis { joint: joint.name.clone() }));
         }
-        joints.push(GeneralJoint { origin, axis });
+        // Six movable joints were counted above, so there is a slot for each.
+        if let Some(slot) = next.next() {
+            *slot = GeneralJoint { origin, axis };
+        }
         pending = Pose::IDENTITY;
     }
-    let joints: [GeneralJoint; DOF] = joints
-        .try_into()
-        .map_err(|_| refuse(UrdfProblem::TooFewJoints { found: 0, root: root.clone(), tip: tip_name.clone() }))?;
     let general = GeneralChain::new(joints, pending)
         .ok_or_else(|| refuse(UrdfProblem::NotFinite { joint: urdf.joints[movable[0]].name.clone() }))?;
     let general_chain = Chain::General(general);

@@ -96,12 +96,19 @@ fn geometry(shape: &BodyShape, pose: &Pose) -> String {
 
 /// `<origin xyz rpy>` of a pose in mm: metres, and roll pitch yaw in radians.
 fn origin(pose: &Pose) -> String {
-    let [roll, pitch, yaw] = crate::rpy_from_matrix(&pose.rotation).map(|a| a + 0.0);
-    format!(r#"<origin xyz="{}" rpy="{roll} {pitch} {yaw}"/>"#, triple(&pose.position_mm, m_from_mm))
+    let [roll, pitch, yaw] = crate::rpy_from_matrix(&pose.rotation).map(|a| quiet(a, 1e-14));
+    let xyz = triple(&pose.position_mm, |mm| quiet(m_from_mm(mm), 1e-14));
+    format!(r#"<origin xyz="{xyz}" rpy="{roll} {pitch} {yaw}"/>"#)
 }
 
 fn triple(v: &Vector3<f64>, unit: impl Fn(f64) -> f64) -> String {
     format!("{} {} {}", unit(v.x) + 0.0, unit(v.y) + 0.0, unit(v.z) + 0.0)
+}
+
+/// `v`, or 0 when it is rounding noise below `tiny` (an offset of 1e-14 m, a turn of 1e-14
+/// rad: far below what the round trip keeps, 1e-9 mm), so `0.0000000000000000126` reads `0`.
+fn quiet(v: f64, tiny: f64) -> f64 {
+    if v.abs() < tiny { 0.0 } else { v + 0.0 }
 }
 
 /// Text for an XML attribute.

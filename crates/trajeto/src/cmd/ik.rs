@@ -68,6 +68,9 @@ pub struct IkArgs {
     /// Numeric: damped least squares with this damping (mm) instead of Greville's pseudoinverse.
     #[arg(long, value_name = "MM")]
     damping_mm: Option<f64>,
+    /// Numeric: how many times a solve that does not converge starts again (0 to 64).
+    #[arg(long, value_name = "N", default_value_t = IkOptions::default().restarts)]
+    restarts: usize,
     /// One JSON object per target.
     #[arg(long)]
     json: bool,
@@ -104,6 +107,7 @@ pub fn run(args: IkArgs, out: &mut Out) -> CliResult<Outcome> {
         max_iterations: args.max_iterations,
         inverse: args.damping_mm.map_or(Inverse::Greville, |lambda| Inverse::Damped { lambda }),
         max_step_deg: args.max_step_deg.is_finite().then_some(args.max_step_deg),
+        restarts: args.restarts,
         ..IkOptions::default()
     };
     options.validate().map_err(|e| CliError::usage(e.to_string()))?;
