@@ -23,7 +23,7 @@ mod project;
 
 pub use derive::{interpolate_via, save_derived};
 pub use error::AppError;
-pub use ik::{IkAnswer, IkMethod, closed_form_refusal, solve_ik};
+pub use ik::{IkAnswer, IkMethod, solve_ik};
 pub use links::{Given, rebase_links, relative_path};
 pub use planning::{PlanOutputs, PlanSettings, Planned, check, plan_task, save_json, save_trajectory, stage_json};
 pub use project::{Project, is_def};

@@ -18,6 +18,8 @@ pub struct Config {
     pub open: Vec<PathBuf>,
     /// The robot, for trajectories whose header names none.
     pub robot: Option<String>,
+    /// A URDF robot's last link, for that robot (see `trajeto_app::Given::tip`).
+    pub tip: Option<String>,
     /// A cell to use instead of the one a trajectory's header names.
     pub cell: Option<PathBuf>,
     pub token: Token,
@@ -59,6 +61,7 @@ impl Config {
             root: PathBuf::from("."),
             open: Vec::new(),
             robot: None,
+            tip: None,
             cell: None,
             token,
             limits: ServerLimits::default(),

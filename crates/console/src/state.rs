@@ -159,7 +159,12 @@ impl Files {
             Some(c) => Some(c.to_path_buf()),
             None => self.config.cell.as_deref().map(|c| self.resolve_path(c)).transpose()?,
         };
-        let given = Given { robot: self.config.robot.as_deref(), cell: cell.as_deref(), needs_cell: true };
+        let given = Given {
+            robot: self.config.robot.as_deref(),
+            tip: self.config.tip.as_deref(),
+            cell: cell.as_deref(),
+            needs_cell: true,
+        };
         Ok(Session::open(self.source.clone(), path, given)?)
     }
 

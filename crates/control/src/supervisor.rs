@@ -462,6 +462,7 @@ impl Supervisor {
         let target = robot.tcp_pose(&robot.joints_from_deg(&to_deg)?).to_array();
         let task = Task {
             robot: self.project.robot_name().to_string(),
+            tip: None,
             start_deg: from_deg,
             cell: None,
             parameters: Parameters::default(),

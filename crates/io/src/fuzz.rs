@@ -17,6 +17,7 @@
 
 use proptest::prelude::*;
 use proptest::sample::{Index, select};
+use proptest::test_runner::RngSeed;
 
 /// Longest message a mutated input may provoke, bytes: a path, a position, a 40-character
 /// excerpt and a 300-character parser message, with room to spare.
@@ -162,13 +163,28 @@ pub fn seeds_in(dir: &std::path::Path, extensions: &[&str]) -> Vec<Vec<u8>> {
     paths.iter().filter_map(|p| std::fs::read(p).ok()).collect()
 }
 
+/// The seed of every property test's draws, unless `PROPTEST_RNG_SEED` gives another: a test
+/// run gives the same verdict each time, and a longer pass with a new seed explores further.
+pub const SEED: u64 = 0x7472_616a_6574_6f; // "trajeto"
+
 /// Cases per fuzz test: 1024, the short pass of the default test run (a second or so each);
-/// `PROPTEST_CASES` sets another number for a longer pass.
+/// `PROPTEST_CASES` sets another number for a longer pass. Draws come from [`SEED`].
 pub fn config() -> ProptestConfig {
     let cases = std::env::var("PROPTEST_CASES").ok().and_then(|n| n.parse().ok()).unwrap_or(1024);
+    seeded(cases)
+}
+
+/// `cases` draws from [`SEED`] (or `PROPTEST_RNG_SEED`), for property tests that are not
+/// fuzzing a parser and need fewer cases.
+pub fn seeded(cases: u32) -> ProptestConfig {
+    let defaults = ProptestConfig::default(); // reads the PROPTEST_* variables
+    let rng_seed = match defaults.rng_seed {
+        RngSeed::Random => RngSeed::Fixed(SEED),
+        given => given,
+    };
     // A failure prints its smallest input; the tests live under tests/, where proptest's
     // files of past failures have no source file to sit beside.
-    ProptestConfig { cases, failure_persistence: None, ..ProptestConfig::default() }
+    ProptestConfig { cases, rng_seed, failure_persistence: None, ..defaults }
 }
 
 /// Panics when `message` is longer than [`MESSAGE_LIMIT`] or spans several lines.

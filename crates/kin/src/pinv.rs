@@ -121,6 +121,8 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(trajeto_io::fuzz::seeded(256))]
+
         #[test]
         fn greville_satisfies_moore_penrose(entries in proptest::collection::vec(-10.0f64..10.0, 72), rank in 0usize..=6) {
             let a = matrix_of_rank(&entries, rank);
@@ -138,8 +140,13 @@ mod tests {
         #[test]
         fn greville_agrees_with_svd(entries in proptest::collection::vec(-10.0f64..10.0, 72), rank in 1usize..=6) {
             let a = matrix_of_rank(&entries, rank);
+            // The two methods decide the rank with different thresholds, so they agree only
+            // where the rank is clear: the smallest non-zero singular value well above zero.
+            let sigma = a.singular_values();
+            let mut sorted: Vec<f64> = sigma.iter().copied().collect();
+            sorted.sort_by(|x, y| y.total_cmp(x));
+            prop_assume!(sorted[rank - 1] > 1e-3 * sorted[0]);
             let (g, s) = (greville(&a), damped_least_squares(&a, 0.0).unwrap());
-            prop_assume!(s.abs().max() < 1e6); // ill-conditioned draws make both blow up differently
             prop_assert!((g - s).abs().max() < 1e-5 * s.abs().max().max(1.0));
         }
 

@@ -302,6 +302,8 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(trajeto_io::fuzz::seeded(256))]
+
         #[test]
         fn rpy_round_trip_rebuilds_the_matrix(psi in -180.0f64..180.0, theta in -90.0f64..=90.0, phi in -180.0f64..180.0) {
             let r = Pose::from_xyz_rpy(0.0, 0.0, 0.0, psi, theta, phi).rotation;

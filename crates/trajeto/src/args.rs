@@ -8,6 +8,7 @@ use clap::Args;
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 use trajeto_app::{AppError, Given, Project};
 use trajeto_io::Disk;
+use trajeto_kin::{KinError, Robot};
 use trajeto_plan::DEFAULT_SAFETY_MM;
 use trajeto_plan::check::MAX_SAFETY_MM;
 use trajeto_plan::trajectory::Trajectory;
@@ -38,13 +39,36 @@ pub struct Tests {
     pub margin: Margin,
 }
 
+/// The robot a command works with.
+#[derive(Debug, Clone, Args)]
+pub struct RobotArg {
+    /// Robot: a built-in name (manutec-r3, kraft), a description file (.toml) or a URDF (.urdf).
+    #[arg(long, value_name = "NAME|FILE")]
+    pub robot: String,
+    /// A URDF's last link, instead of the leaf reached through the most movable joints
+    /// (`tool0` on a tie).
+    #[arg(long, value_name = "LINK")]
+    pub tip: Option<String>,
+}
+
+impl RobotArg {
+    pub fn load(&self) -> Result<Robot, KinError> {
+        Robot::load_with_tip(&Disk::unbounded(), &self.robot, self.tip.as_deref())
+    }
+}
+
 /// The robot, where a file may not name it.
 #[derive(Debug, Clone, Args)]
 pub struct RobotChoice {
-    /// Robot: a built-in name (manutec-r3, kraft) or a description file. Needed only where
-    /// the trajectory names none (its header names its cell or robot when trajeto planned it).
+    /// Robot: a built-in name (manutec-r3, kraft), a description file or a URDF. Needed only
+    /// where the trajectory names none (its header names its cell or robot when trajeto
+    /// planned it).
     #[arg(long, value_name = "NAME|FILE")]
     pub robot: Option<String>,
+    /// A URDF's last link, instead of the leaf reached through the most movable joints
+    /// (`tool0` on a tie).
+    #[arg(long, value_name = "LINK")]
+    pub tip: Option<String>,
 }
 
 impl RobotChoice {
@@ -54,7 +78,7 @@ impl RobotChoice {
     pub fn open(&self, path: &Path, cell: Option<&Path>, needs_cell: bool) -> CliResult<(Trajectory, Project)> {
         let source = Arc::new(Disk::unbounded());
         let trajectory = Trajectory::read_ref_from(source.as_ref(), path)?;
-        let given = Given { robot: self.robot.as_deref(), cell, needs_cell };
+        let given = Given { robot: self.robot.as_deref(), tip: self.tip.as_deref(), cell, needs_cell };
         match Project::for_trajectory(source, &trajectory, path, given) {
             Ok(project) => Ok((trajectory, project)),
             Err(e @ AppError::NoRobot { .. }) => Err(CliError::usage(format!("{e} with --robot NAME|FILE"))),

@@ -3,6 +3,8 @@
 
 mod analytic;
 mod numeric;
+mod subproblems;
 
 pub use analytic::{AnalyticSolution, Configuration, Elbow, Shoulder, Wrist};
-pub use numeric::{IkOptions, IkSolution, Inverse, LimitPolicy, MAX_ITERATIONS};
+pub(crate) use analytic::{ClosedForm, closed_form};
+pub use numeric::{IkOptions, IkSolution, Inverse, LimitPolicy, MAX_ITERATIONS, MAX_RESTARTS, RESTART_STEP_DEG};

@@ -27,17 +27,17 @@ use crate::output::Out;
 #[derive(Debug, Args)]
 pub struct RigArgs {
     /// Address to listen on; port 0 picks a free one (the line printed gives it).
-    #[arg(long, default_value = "127.0.0.1:1502")]
+    #[arg(long, value_name = "HOST:PORT", default_value = "127.0.0.1:1502")]
     bind: std::net::SocketAddr,
     /// Without a request for this long, every coil drops (the I/O module's watchdog), ms.
     #[arg(long, value_name = "MS", default_value_t = 500)]
     watchdog_ms: u64,
     /// A fault to inject: link-drop-after=SECONDS, broken-channel=N, stuck-pot=JOINT,
     /// noisy-channel=N. May be repeated.
-    #[arg(long, value_name = "FAULT")]
+    #[arg(long, value_name = "KIND=VALUE")]
     fault: Vec<Fault>,
     /// Record every request received and what the rig did, as JSON lines.
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE.jsonl")]
     log: Option<PathBuf>,
     /// Stop after this many seconds (default: run until killed).
     #[arg(long, value_name = "SECONDS")]
@@ -121,7 +121,7 @@ pub fn run(args: RunArgs, out: &mut Out) -> CliResult<Outcome> {
     let source = Arc::new(Disk::unbounded());
     let trajectory = Trajectory::read_ref_from(source.as_ref(), path)?;
     // The supervisor is the Kraft's: a trajectory that names no robot is taken as one for it.
-    let given = Given { robot: Some("kraft"), cell: None, needs_cell: true };
+    let given = Given { robot: Some("kraft"), needs_cell: true, ..Given::default() };
     let project = Project::for_trajectory(source, &trajectory, path, given)?;
     let connection = args.io.connect(project, args.rate)?;
     let name = path.display().to_string();

@@ -10,6 +10,7 @@ use trajeto_app::{IkAnswer, IkMethod, solve_ik};
 use trajeto_kin::{AnalyticSolution, Elbow, IkOptions, Inverse, JointVector, Pose, Robot, Shoulder, Wrist};
 
 use crate::Outcome;
+use crate::args::RobotArg;
 use crate::error::{CliError, CliResult};
 use crate::format;
 use crate::input;
@@ -37,9 +38,8 @@ impl From<Method> for IkMethod {
 
 #[derive(Debug, Args)]
 pub struct IkArgs {
-    /// Built-in robot name (manutec-r3, kraft) or description file.
-    #[arg(long, value_name = "NAME|FILE")]
-    robot: String,
+    #[command(flatten)]
+    robot: RobotArg,
     /// Target TCP pose: x y z (mm) ψ θ φ (deg). Read from standard input when absent.
     #[arg(long, num_args = 6, allow_negative_numbers = true, value_names = ["X", "Y", "Z", "PSI", "THETA", "PHI"])]
     pose: Option<Vec<f64>>,
@@ -67,6 +67,9 @@ pub struct IkArgs {
     /// Numeric: damped least squares with this damping (mm) instead of Greville's pseudoinverse.
     #[arg(long, value_name = "MM")]
     damping_mm: Option<f64>,
+    /// Numeric: how many times a solve that does not converge starts again (0 to 64).
+    #[arg(long, value_name = "N", default_value_t = IkOptions::default().restarts)]
+    restarts: usize,
     /// One JSON object per target.
     #[arg(long)]
     json: bool,
@@ -93,7 +96,7 @@ enum IkJson {
 }
 
 pub fn run(args: IkArgs, out: &mut Out) -> CliResult<Outcome> {
-    let robot = Robot::load(&args.robot)?;
+    let robot = args.robot.load()?;
     if args.all && args.method == Method::Numeric {
         return Err(CliError::usage("--all needs the closed form: use --method analytic or auto"));
     }
@@ -103,6 +106,7 @@ pub fn run(args: IkArgs, out: &mut Out) -> CliResult<Outcome> {
         max_iterations: args.max_iterations,
         inverse: args.damping_mm.map_or(Inverse::Greville, |lambda| Inverse::Damped { lambda }),
         max_step_deg: args.max_step_deg.is_finite().then_some(args.max_step_deg),
+        restarts: args.restarts,
         ..IkOptions::default()
     };
     options.validate().map_err(|e| CliError::usage(e.to_string()))?;

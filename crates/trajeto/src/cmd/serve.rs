@@ -10,6 +10,7 @@ use clap::Args;
 use trajeto_console::{Config, Console, Token};
 
 use crate::Outcome;
+use crate::args::RobotChoice;
 use crate::error::{CliError, CliResult};
 use crate::output::{Out, warn};
 
@@ -25,9 +26,8 @@ pub struct ServeArgs {
     /// first trajectory is what Simula shows; without one, the built-in demo.
     #[arg(long, value_name = "FILE")]
     open: Vec<PathBuf>,
-    /// Robot for trajectories whose header names none (a built-in name or a description).
-    #[arg(long, value_name = "NAME|FILE")]
-    robot: Option<String>,
+    #[command(flatten)]
+    robot: RobotChoice,
     /// Cell to use instead of the one a trajectory's header names.
     #[arg(long, value_name = "CELL.toml")]
     cell: Option<PathBuf>,
@@ -45,7 +45,8 @@ pub fn run(args: ServeArgs, out: &mut Out) -> CliResult<Outcome> {
         bind: args.bind,
         root: args.root,
         open: args.open,
-        robot: args.robot,
+        robot: args.robot.robot,
+        tip: args.robot.tip,
         cell: args.cell,
         ..Config::new(token)
     };
