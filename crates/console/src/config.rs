@@ -24,6 +24,44 @@ pub struct Config {
     pub cell: Option<PathBuf>,
     pub token: Token,
     pub limits: ServerLimits,
+    /// The supervisor behind the CMK pages; none: the console has no CMK pages.
+    pub cmk: Option<CmkConfig>,
+}
+
+/// Where the supervisor's I/O is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum IoLink {
+    /// A virtual Kraft rig started in process on a free loopback port, reached through the
+    /// real Modbus TCP driver like any device (the demo, and what `trajeto serve` runs
+    /// without `--io`).
+    VirtualRig,
+    /// A remote I/O module or an external rig (`trajeto rig`).
+    Modbus(SocketAddr),
+}
+
+/// The supervisor of the CMK pages.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CmkConfig {
+    pub io: IoLink,
+    /// Longest wait for one Modbus answer (a missing answer stops the arm). Default 50 ms.
+    pub request_timeout: Duration,
+    /// The lock holder's page beats every half second; without a beat for this long the lock
+    /// lapses and an arm the computer drives stops. Default 3 s.
+    pub heartbeat_timeout: Duration,
+    /// The control loop's rate, Hz. Default 100.
+    pub rate_hz: f64,
+}
+
+impl CmkConfig {
+    /// The defaults, on `io`.
+    pub fn new(io: IoLink) -> Self {
+        Self {
+            io,
+            request_timeout: Duration::from_millis(50),
+            heartbeat_timeout: Duration::from_secs(3),
+            rate_hz: 100.0,
+        }
+    }
 }
 
 /// Bounds at the edge of the server.
@@ -54,7 +92,8 @@ impl Default for ServerLimits {
 }
 
 impl Config {
-    /// The defaults of `trajeto serve`, with `token`.
+    /// The defaults of `trajeto serve`, with `token` (and no supervisor: the command line
+    /// adds one).
     pub fn new(token: Token) -> Self {
         Self {
             bind: SocketAddr::from(([127, 0, 0, 1], 8080)),
@@ -65,6 +104,7 @@ impl Config {
             cell: None,
             token,
             limits: ServerLimits::default(),
+            cmk: None,
         }
     }
 

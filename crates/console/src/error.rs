@@ -7,6 +7,7 @@ use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use serde::Serialize;
 use trajeto_app::AppError;
+use trajeto_control::ControlError;
 use trajeto_io::{ErrorKind, FileError, message_chain};
 use trajeto_plan::PlanError;
 use trajeto_scene::SceneError;
@@ -33,6 +34,20 @@ pub enum ConsoleError {
 
     #[error(transparent)]
     Scene(#[from] SceneError),
+
+    #[error(transparent)]
+    Control(#[from] ControlError),
+
+    /// A CMK request to a console started without a supervisor.
+    #[error(
+        "this console runs no supervisor: start it with `trajeto serve` (a virtual rig) or `--io modbus://HOST:PORT`"
+    )]
+    NoSupervisor,
+
+    /// The master-arm panel on a device that is not the virtual rig, or a rig that did not
+    /// answer.
+    #[error("the master-arm panel: {problem}")]
+    MasterPanel { problem: &'static str },
 
     /// A body that is not the JSON the endpoint takes (serde's message: what and where).
     #[error("bad request: {message}")]
@@ -91,11 +106,13 @@ impl ConsoleError {
             ConsoleError::File(e) => e.kind(),
             ConsoleError::Plan(e) => e.kind(),
             ConsoleError::Scene(e) => e.kind(),
+            ConsoleError::Control(e) => e.kind(),
             ConsoleError::BadJson { .. }
             | ConsoleError::BadRequest { .. }
             | ConsoleError::BadPrimitive { .. }
             | ConsoleError::TokenFile { .. } => ErrorKind::BadInput,
-            ConsoleError::NoSession | ConsoleError::NoPage { .. } => ErrorKind::NotFound,
+            ConsoleError::NoSession | ConsoleError::NoPage { .. } | ConsoleError::NoSupervisor => ErrorKind::NotFound,
+            ConsoleError::MasterPanel { .. } => ErrorKind::Conflict,
             ConsoleError::CrossOrigin => ErrorKind::Refused,
             ConsoleError::TooManySessions { .. } | ConsoleError::Busy => ErrorKind::Conflict,
             ConsoleError::TimedOut { .. } | ConsoleError::Io { .. } | ConsoleError::Internal { .. } => {

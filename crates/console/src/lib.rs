@@ -1,5 +1,5 @@
-//! The console of trajeto in the browser: Sistema (home), Simula, Trajeto and Obstáculo,
-//! served by axum. The page draws what this server sends (the scene once, then a state after
+//! The console of trajeto in the browser: Sistema (home), Simula, Trajeto, Obstáculo and,
+//! with a supervisor ([`CmkConfig`]), CMK, served by axum. The page draws what this server sends (the scene once, then a state after
 //! every change) and sends back what the operator does; every computation runs here, through
 //! [`trajeto_sim::Session`] and [`trajeto_app`].
 //!
@@ -14,6 +14,7 @@
 
 mod api;
 mod auth;
+mod cmk;
 mod config;
 mod error;
 mod files;
@@ -31,7 +32,7 @@ use axum::response::{IntoResponse, Response};
 use axum::routing::{get, post};
 
 pub use auth::Token;
-pub use config::{Config, ServerLimits};
+pub use config::{CmkConfig, Config, IoLink, ServerLimits};
 pub use error::ConsoleError;
 pub use files::FileKind;
 pub use tabs::MAX_SPEED_PPS;
@@ -72,12 +73,27 @@ impl Console {
 
     /// Serves until the process ends. Needs a Tokio runtime.
     pub async fn run(self) -> Result<(), ConsoleError> {
+        self.run_until(std::future::pending()).await
+    }
+
+    /// Serves until `stop` completes; then stops the supervisor (its last write drops every
+    /// line) and the rig before the open requests are let finish. Needs a multi-threaded
+    /// Tokio runtime.
+    pub async fn run_until(self, stop: impl Future<Output = ()> + Send + 'static) -> Result<(), ConsoleError> {
         let io = |what: &str| {
             let what = what.to_string();
             move |source| ConsoleError::Io { what, source }
         };
         let listener = tokio::net::TcpListener::from_std(self.listener).map_err(io("cannot listen"))?;
-        axum::serve(listener, router(self.app)).await.map_err(io("the server stopped"))
+        if let Ok(cmk) = self.app.cmk() {
+            cmk.probe_master().await;
+        }
+        let app = self.app.clone();
+        let stopped = async move {
+            stop.await;
+            let _ = tokio::task::spawn_blocking(move || app.cmk().map(|c| c.shutdown())).await;
+        };
+        axum::serve(listener, router(self.app)).with_graceful_shutdown(stopped).await.map_err(io("the server stopped"))
     }
 }
 
@@ -99,6 +115,10 @@ fn router(app: App) -> Router {
         .route("/api/scene/open", post(api::obstaculo::open))
         .route("/api/scene/view", post(api::obstaculo::edit))
         .route("/api/scene/save", post(api::obstaculo::save))
+        .route("/api/cmk/operators", post(api::cmk::join))
+        .route("/api/cmk/command", post(api::cmk::command))
+        .route("/api/cmk/state", get(api::cmk::state))
+        .route("/api/cmk/ws", get(api::cmk::socket))
         .fallback(web::serve)
         .layer(middleware::from_fn_with_state(app.clone(), auth::require_token))
         .layer(middleware::from_fn_with_state(app.clone(), time_limit))
@@ -135,5 +155,6 @@ mod tests {
         shareable::<crate::Config>();
         shareable::<crate::ConsoleError>();
         shareable::<crate::state::Shared>();
+        shareable::<crate::cmk::Cmk>();
     }
 }

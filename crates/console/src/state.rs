@@ -10,6 +10,7 @@ use trajeto_io::{Disk, Source};
 use trajeto_plan::trajectory::{Header, Trajectory};
 use trajeto_sim::Session;
 
+use crate::cmk::Cmk;
 use crate::config::Config;
 use crate::error::{ApiError, ConsoleError};
 use crate::files::{FileKind, kind_of};
@@ -45,6 +46,8 @@ pub struct Shared {
     template: Session,
     opened: Vec<Opened>,
     tabs: Tabs,
+    /// The supervisor of the CMK pages, when the console runs one.
+    cmk: Option<Cmk>,
 }
 
 /// The handlers' state: cheap to clone.
@@ -94,7 +97,8 @@ impl Shared {
             Some(session) => session,
             None => files.start_session()?,
         };
-        Ok(Self { files, cookie: format!("trajeto_token_{port}"), template, opened, tabs })
+        let cmk = files.config.cmk.as_ref().map(|c| Cmk::start(c, files.source.clone())).transpose()?;
+        Ok(Self { files, cookie: format!("trajeto_token_{port}"), template, opened, tabs, cmk })
     }
 
     pub fn cookie_name(&self) -> &str {
@@ -103,6 +107,11 @@ impl Shared {
 
     pub fn tabs(&self) -> &Tabs {
         &self.tabs
+    }
+
+    /// The supervisor, or the error of a console without one.
+    pub fn cmk(&self) -> Result<&Cmk, ConsoleError> {
+        self.cmk.as_ref().ok_or(ConsoleError::NoSupervisor)
     }
 
     pub fn opened(&self) -> &[Opened] {

@@ -102,7 +102,7 @@ pub struct Tab {
     sockets: AtomicUsize,
 }
 
-fn lock<T>(mutex: &Mutex<T>) -> MutexGuard<'_, T> {
+pub(crate) fn lock<T>(mutex: &Mutex<T>) -> MutexGuard<'_, T> {
     // A panic while holding a lock leaves the data as the last completed step made it.
     mutex.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
 }

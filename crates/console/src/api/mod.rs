@@ -1,11 +1,16 @@
 //! The HTTP API: JSON in, JSON out, every error through [`ApiError`].
 
+pub mod cmk;
 pub mod obstaculo;
 pub mod simula;
 pub mod sistema;
 pub mod trajeto;
 
+use std::sync::Arc;
+
+use axum::extract::ws::{Message, Utf8Bytes, WebSocket};
 use axum::extract::{FromRequest, Request};
+use axum::http::{HeaderMap, header};
 use serde::de::DeserializeOwned;
 
 use crate::error::{ApiError, ConsoleError};
@@ -37,4 +42,21 @@ pub async fn blocking<T: Send + 'static>(
         Ok(result) => result.map_err(|e| app.fail(e)),
         Err(_) => Err(app.fail(ConsoleError::Internal { what: "a worker stopped" })),
     }
+}
+
+/// True when a WebSocket is opened from the console's own page: the origin's host is the one
+/// asked for (or, behind a proxy, the one the proxy was asked for).
+pub fn same_origin(headers: &HeaderMap) -> bool {
+    let origin_host = headers.get(header::ORIGIN).map(|o| o.to_str().ok().and_then(|o| o.split_once("://")));
+    let hosts = [headers.get(header::HOST), headers.get("x-forwarded-host")];
+    match origin_host {
+        None => true,
+        Some(None) => false,
+        Some(Some((_, host))) => hosts.iter().flatten().any(|h| h.to_str().ok() == Some(host)),
+    }
+}
+
+/// Sends `text` (nothing when empty); false once the page is gone.
+pub async fn send(socket: &mut WebSocket, text: &Arc<str>) -> bool {
+    text.is_empty() || socket.send(Message::Text(Utf8Bytes::from(text.as_ref()))).await.is_ok()
 }

@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use axum::Json;
-use axum::extract::ws::{Message as WsMessage, Utf8Bytes, WebSocket, WebSocketUpgrade};
+use axum::extract::ws::{Message as WsMessage, WebSocket, WebSocketUpgrade};
 use axum::extract::{Path, Query, State};
 use axum::http::{HeaderMap, HeaderValue, header};
 use axum::response::{IntoResponse, Response};
@@ -14,7 +14,7 @@ use trajeto_kin::Pose;
 use trajeto_plan::{CheckOptions, Job, Limits, Progress};
 use trajeto_sim::{JogState, Session};
 
-use crate::api::{Body, blocking};
+use crate::api::{Body, blocking, same_origin, send};
 use crate::error::{ApiError, ConsoleError};
 use crate::state::App;
 use crate::tabs::{Changes, Tab};
@@ -280,24 +280,11 @@ pub async fn socket(
     headers: HeaderMap,
     upgrade: WebSocketUpgrade,
 ) -> Result<Response, ApiError> {
-    // The page's own origin: its host is the one asked for (or, behind a proxy, the one the
-    // proxy was asked for).
-    let origin_host = headers.get(header::ORIGIN).map(|o| o.to_str().ok().and_then(|o| o.split_once("://")));
-    let hosts = [headers.get(header::HOST), headers.get("x-forwarded-host")];
-    let same_origin = match origin_host {
-        None => true,
-        Some(None) => false,
-        Some(Some((_, host))) => hosts.iter().flatten().any(|h| h.to_str().ok() == Some(host)),
-    };
-    if !same_origin {
+    if !same_origin(&headers) {
         return Err(app.fail(ConsoleError::CrossOrigin));
     }
     let tab = app.tabs().get(&id).map_err(|e| app.fail(e))?;
     Ok(upgrade.on_upgrade(move |socket| serve_socket(tab, socket)))
-}
-
-async fn send(socket: &mut WebSocket, text: &Arc<str>) -> bool {
-    text.is_empty() || socket.send(WsMessage::Text(Utf8Bytes::from(text.as_ref()))).await.is_ok()
 }
 
 /// Sends the scene, the trajectory and the state, then each as it changes, and the events.

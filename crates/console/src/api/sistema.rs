@@ -23,6 +23,8 @@ pub struct Info {
     pub opened: Vec<Opened>,
     /// Tabs with a session now.
     pub sessions: usize,
+    /// The supervisor's I/O, when the console runs the CMK pages.
+    pub cmk: Option<String>,
 }
 
 /// `GET /api/info`.
@@ -38,6 +40,7 @@ pub async fn info(State(app): State<App>) -> Json<Info> {
         points: session.trajectory().len(),
         opened: app.opened().to_vec(),
         sessions: app.tabs().len(),
+        cmk: app.cmk().ok().map(|c| c.io_name().to_string()),
     })
 }
 

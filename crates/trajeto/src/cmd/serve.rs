@@ -1,13 +1,21 @@
 //! `trajeto serve [--bind 127.0.0.1:8080] [--root DIR] [--open FILE]… [--robot R] [--cell C]
-//! [--token-file F]`: the console in the browser. Parses the flags, prints the address with
-//! its token, and runs the server until the process is stopped.
+//! [--token-file F] [--io modbus://HOST:PORT] [--io-timeout-ms MS]`: the console in the
+//! browser. Parses the flags, prints the address with its token, and runs the server until
+//! Ctrl-C or SIGTERM, then stops the supervisor (its last write drops every line) and the rig.
+//!
+//! The CMK pages always come: without `--io`, on a virtual rig started in process and reached
+//! through the real Modbus driver over loopback, so the demo runs what a cell runs. There is no
+//! `--no-io`: the rig costs a thread or two and the tests need none.
 
 use std::io::Write;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 
 use clap::Args;
-use trajeto_console::{Config, Console, Token};
+use std::time::Duration;
+
+use trajeto_console::{CmkConfig, Config, Console, IoLink, Token};
+use trajeto_control::io::parse_modbus_url;
 
 use crate::Outcome;
 use crate::args::RobotChoice;
@@ -34,6 +42,13 @@ pub struct ServeArgs {
     /// Read a fixed token from this file (first line) instead of making one for this run.
     #[arg(long, value_name = "FILE")]
     token_file: Option<PathBuf>,
+    /// The supervisor's I/O (a remote I/O module or `trajeto rig`); default: a virtual rig in
+    /// process.
+    #[arg(long, value_name = "modbus://HOST:PORT")]
+    io: Option<String>,
+    /// Longest wait for one Modbus answer, ms; a missing answer stops the arm.
+    #[arg(long, value_name = "MS", default_value_t = 50, value_parser = clap::value_parser!(u64).range(1..=10_000))]
+    io_timeout_ms: u64,
 }
 
 pub fn run(args: ServeArgs, out: &mut Out) -> CliResult<Outcome> {
@@ -41,6 +56,11 @@ pub fn run(args: ServeArgs, out: &mut Out) -> CliResult<Outcome> {
         Some(path) => Token::from_file(path)?,
         None => Token::random()?,
     };
+    let io = match &args.io {
+        Some(url) => IoLink::Modbus(parse_modbus_url(url)?),
+        None => IoLink::VirtualRig,
+    };
+    let cmk = CmkConfig { request_timeout: Duration::from_millis(args.io_timeout_ms), ..CmkConfig::new(io) };
     let config = Config {
         bind: args.bind,
         root: args.root,
@@ -48,6 +68,7 @@ pub fn run(args: ServeArgs, out: &mut Out) -> CliResult<Outcome> {
         robot: args.robot.robot,
         tip: args.robot.tip,
         cell: args.cell,
+        cmk: Some(cmk),
         ..Config::new(token)
     };
     if config.reachable_from_network() {
@@ -63,6 +84,28 @@ pub fn run(args: ServeArgs, out: &mut Out) -> CliResult<Outcome> {
         .enable_all()
         .build()
         .map_err(|e| CliError::message(format!("cannot start the server: {e}")))?;
-    runtime.block_on(console.run())?;
+    runtime.block_on(console.run_until(stop_signal()))?;
     Ok(Outcome::Success)
+}
+
+/// Ctrl-C or SIGTERM (how a service manager, or a test, stops the server).
+async fn stop_signal() {
+    let interrupt = tokio::signal::ctrl_c();
+    #[cfg(unix)]
+    {
+        use tokio::signal::unix::{SignalKind, signal};
+        match signal(SignalKind::terminate()) {
+            Ok(mut terminate) => {
+                tokio::select! {
+                    _ = interrupt => {}
+                    _ = terminate.recv() => {}
+                }
+            }
+            Err(_) => {
+                let _ = interrupt.await;
+            }
+        }
+    }
+    #[cfg(not(unix))]
+    let _ = interrupt.await;
 }

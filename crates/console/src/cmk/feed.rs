@@ -1,0 +1,204 @@
+//! The feed: a thread that reads the loop's snapshots and events (it is their only reader) and
+//! sends the pages one state message at most 20 times a second, with every number they show.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+use tokio::sync::watch;
+use trajeto_control::access::Holder;
+use trajeto_control::calibration::CalibrationStep;
+use trajeto_control::io::bit;
+use trajeto_control::io::map::{AD_RANGE, di};
+use trajeto_control::selftest::SelfTestReport;
+use trajeto_control::state::{Event, Mode, RunSummary, Snapshot, TimedEvent};
+use trajeto_control::{ControlError, Supervisor};
+
+use super::{Desk, EventLine};
+use crate::tabs::lock;
+
+/// Between two state messages.
+const PERIOD: Duration = Duration::from_millis(50);
+
+/// The stop in force, as the pages show it.
+#[derive(Debug, Serialize)]
+struct StopView {
+    /// Latched until reset (otherwise a protective stop, until acknowledged).
+    emergency: bool,
+    text: String,
+    time_s: f64,
+}
+
+/// The lines the pages name, from the digital inputs.
+#[derive(Debug, Serialize)]
+struct Lines {
+    pressure_ok: bool,
+    kmc_computer: bool,
+    loopback: bool,
+    master_cut: bool,
+}
+
+#[derive(Debug, Serialize)]
+struct WizardView {
+    step: Option<CalibrationStep>,
+    /// Readings recorded, of `steps`.
+    done: usize,
+    steps: usize,
+    instruction: String,
+}
+
+#[derive(Debug, Serialize)]
+struct CalibrationView {
+    wizard: Option<WizardView>,
+    /// The file the calibration in force came from; none: the nominal lines.
+    file: Option<String>,
+}
+
+/// The animation's model (the arm is held meanwhile).
+#[derive(Debug, Serialize)]
+struct AnimationView {
+    joints_deg: [f64; 6],
+    tcp: [f64; 6],
+}
+
+/// The message: `{"type": "cmk", …}`.
+#[derive(Debug, Serialize)]
+struct View<'a> {
+    #[serde(rename = "type")]
+    kind: &'static str,
+    io: &'a str,
+    snapshot: Option<&'a Snapshot>,
+    mode: Option<Mode>,
+    holder: Option<Holder>,
+    stop: Option<StopView>,
+    lines: Option<Lines>,
+    /// The A/D channels' range, V: the bars' ends.
+    ad_range_v: (f64, f64),
+    animation: Option<AnimationView>,
+    events: &'a std::collections::VecDeque<EventLine>,
+    self_test: Option<&'a SelfTestReport>,
+    self_test_tolerance_lsb: f64,
+    run: Option<&'a RunSummary>,
+    recording: Option<&'a str>,
+    trajectory_recording: Option<&'a str>,
+    calibration: CalibrationView,
+    master_panel: Option<bool>,
+}
+
+/// What an event says to the operator, and whether it is an alarm.
+fn describe(event: &Event) -> (String, bool) {
+    match event {
+        Event::ModeChanged { from, to } => (format!("mode {} → {}", name(*from), name(*to)), false),
+        Event::Stopped { stop } => (format!("stopped: {}", stop.reason), true),
+        Event::StopCleared => ("stop cleared".into(), false),
+        Event::Refused { command, reason } => (format!("{command} refused: {reason}"), true),
+        Event::RunFinished { summary } => match summary.end.reason() {
+            None => (format!("run completed: {} points in {:.1} s", summary.points, summary.duration_s), false),
+            Some(reason) => (format!("run ended: {reason}"), true),
+        },
+        Event::SelfTestFinished { report } => {
+            (if report.ok { "self-test passed" } else { "self-test FAILED" }.into(), !report.ok)
+        }
+        Event::Unreachable => ("the tool cannot reach that: the step was not taken".into(), true),
+    }
+}
+
+fn name(mode: Mode) -> &'static str {
+    match mode {
+        Mode::Idle => "idle",
+        Mode::MasterSlave => "master-slave",
+        Mode::Automatic => "automatic",
+        Mode::Keyboard => "keyboard",
+        Mode::SpaceMouse => "space mouse",
+        Mode::Animation => "animation",
+        Mode::SelfTest => "self-test",
+    }
+}
+
+/// Keeps what an event leaves for the pages.
+fn note(desk: &mut Desk, event: &TimedEvent) {
+    match &event.event {
+        Event::SelfTestFinished { report } => desk.self_test = Some(*report),
+        Event::RunFinished { summary } => desk.run = Some(*summary),
+        _ => {}
+    }
+    let (text, alarm) = describe(&event.event);
+    desk.note(EventLine { time_s: event.time_s, text, alarm });
+}
+
+fn encode(supervisor: &Supervisor, desk: &Desk, io: &str) -> Arc<str> {
+    let snapshot = supervisor.snapshot();
+    let wizard = desk.wizard.as_ref().map(|w| {
+        let step = w.current();
+        let steps = 2 * trajeto_kin::DOF;
+        WizardView {
+            step,
+            done: step.map_or(steps, |s| 2 * s.joint + s.end as usize),
+            steps,
+            instruction: w.instruction(),
+        }
+    });
+    let view = View {
+        kind: "cmk",
+        io,
+        snapshot: snapshot.as_ref(),
+        mode: snapshot.as_ref().map(|s| s.status.mode()),
+        holder: supervisor.access().holder(),
+        stop: snapshot.as_ref().and_then(|s| s.stop).map(|stop| StopView {
+            emergency: stop.reason.is_emergency(),
+            text: stop.reason.to_string(),
+            time_s: stop.time_s,
+        }),
+        lines: snapshot.as_ref().map(|s| Lines {
+            pressure_ok: bit(s.digital_in, di::PRESSURE_OK),
+            kmc_computer: bit(s.digital_in, di::KMC_COMPUTER),
+            loopback: bit(s.digital_in, di::LOOPBACK_ENGAGED),
+            master_cut: bit(s.digital_in, di::MASTER_PRESSURE_CUT),
+        }),
+        ad_range_v: AD_RANGE.bounds_v(),
+        animation: supervisor.animation().map(|a| AnimationView { joints_deg: a.joints_deg, tcp: a.tcp }),
+        events: &desk.events,
+        self_test: desk.self_test.as_ref(),
+        self_test_tolerance_lsb: desk.self_test_tolerance_lsb,
+        run: desk.run.as_ref(),
+        recording: desk.recording.as_deref(),
+        trajectory_recording: desk.trajectory_recording.as_deref(),
+        calibration: CalibrationView { wizard, file: desk.calibration_file.clone() },
+        master_panel: desk.master_panel,
+    };
+    // Numbers, strings and flags: an error here is a bug.
+    serde_json::to_string(&view).map_or_else(|_| Arc::from("{\"type\":\"error\"}"), Arc::from)
+}
+
+/// Starts the feed: the receiver the pages subscribe through, and the thread with its flag.
+pub fn start(
+    supervisor: Arc<Supervisor>,
+    desk: Arc<Mutex<Desk>>,
+    io: String,
+) -> Result<(watch::Receiver<Arc<str>>, (Arc<AtomicBool>, JoinHandle<()>)), ControlError> {
+    let first = encode(&supervisor, &lock(&desk), &io);
+    let (sender, receiver) = watch::channel(first);
+    let running = Arc::new(AtomicBool::new(true));
+    let flag = running.clone();
+    let thread = std::thread::Builder::new()
+        .name("trajeto-cmk-feed".into())
+        .spawn(move || {
+            let mut seen = 0;
+            while flag.load(Ordering::Acquire) {
+                let started = Instant::now();
+                if let Some((n, _)) = supervisor.wait_snapshot(seen, PERIOD) {
+                    seen = n;
+                }
+                while let Some(event) = supervisor.next_event(Duration::ZERO) {
+                    note(&mut lock(&desk), &event);
+                }
+                let text = encode(&supervisor, &lock(&desk), &io);
+                sender.send_replace(text);
+                std::thread::sleep(PERIOD.saturating_sub(started.elapsed()));
+            }
+        })
+        .map_err(ControlError::Thread)?;
+    Ok((receiver, (running, thread)))
+}

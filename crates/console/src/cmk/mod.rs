@@ -1,0 +1,226 @@
+//! The supervisor behind the CMK pages: a [`Supervisor`] on the configured I/O (an in-process
+//! virtual rig reached over loopback Modbus TCP, or a device's address), the operators the
+//! pages register, what the console keeps beside the loop (the calibration wizard, the last
+//! self-test and run, the recordings under way), and the feed that turns the loop's snapshots
+//! and events into the pages' state.
+//!
+//! It belongs to the console's state; [`Cmk::shutdown`] (or dropping it) stops the feed, then
+//! the loop (whose last write drops every line), then the rig.
+
+mod feed;
+mod gamepad;
+mod master;
+
+use std::collections::VecDeque;
+use std::net::SocketAddr;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::thread::JoinHandle;
+use std::time::Duration;
+
+use tokio::sync::watch;
+use trajeto_app::Project;
+use trajeto_control::access::{AccessControl, OperatorToken};
+use trajeto_control::calibration::{Calibration, CalibrationWizard};
+use trajeto_control::io::ModbusBoard;
+use trajeto_control::rig::{Rig, RigConfig};
+use trajeto_control::selftest::SelfTestReport;
+use trajeto_control::state::RunSummary;
+use trajeto_control::{Connection, ControlError, Supervisor};
+use trajeto_io::Source;
+use trajeto_kin::Robot;
+use trajeto_scene::Cell;
+
+pub use gamepad::{GamepadSettings, velocity_from_axes};
+pub use master::{MasterPanel, MasterTarget};
+
+use crate::config::{CmkConfig, IoLink};
+use crate::error::ConsoleError;
+use crate::tabs::lock;
+
+/// The supervisor drives the Kraft: the arm the CMK was built for.
+const ROBOT: &str = "kraft";
+
+/// Most operators registered in one run (each CMK tab is one).
+const MAX_OPERATORS: usize = 256;
+
+/// Longest an operator's name may be, characters.
+const MAX_NAME_CHARS: usize = 40;
+
+/// Events the pages list, newest last.
+const EVENTS_KEPT: usize = 12;
+
+/// One line of the pages' event list.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct EventLine {
+    /// Since the controller started, s.
+    pub time_s: f64,
+    pub text: String,
+    /// A stop, or a refusal: the page shows it in red.
+    pub alarm: bool,
+}
+
+/// What the console keeps beside the loop, for the pages to show.
+#[derive(Debug)]
+pub struct Desk {
+    pub events: VecDeque<EventLine>,
+    pub self_test: Option<SelfTestReport>,
+    /// The tolerance the last self-test was run with, A/D counts.
+    pub self_test_tolerance_lsb: f64,
+    pub run: Option<RunSummary>,
+    /// The MCAP recording under way, relative to the root.
+    pub recording: Option<String>,
+    /// The "record trajectory" under way, relative to the root.
+    pub trajectory_recording: Option<String>,
+    pub wizard: Option<CalibrationWizard>,
+    /// The calibration the loop runs with, and the file it came from (relative to the root).
+    pub calibration: Calibration,
+    pub calibration_file: Option<String>,
+    /// Whether the device answers the rig's master-arm registers (unknown until probed).
+    pub master_panel: Option<bool>,
+    operators: usize,
+}
+
+impl Desk {
+    pub fn note(&mut self, line: EventLine) {
+        if self.events.len() == EVENTS_KEPT {
+            self.events.pop_front();
+        }
+        self.events.push_back(line);
+    }
+}
+
+/// The supervisor, its I/O and what the pages share.
+#[derive(Debug)]
+pub struct Cmk {
+    supervisor: Arc<Supervisor>,
+    robot: Robot,
+    /// The in-process rig, when the I/O is one; stopped after the loop.
+    rig: Mutex<Option<Rig>>,
+    io_name: String,
+    master: MasterPanel,
+    desk: Arc<Mutex<Desk>>,
+    /// The latest state; the feed holds the sender, so a stopped feed closes every page's
+    /// stream.
+    state: watch::Receiver<Arc<str>>,
+    feed: Mutex<Option<(Arc<AtomicBool>, JoinHandle<()>)>>,
+}
+
+impl Cmk {
+    /// Starts the rig (for [`IoLink::VirtualRig`]), connects the Modbus driver, starts the
+    /// loop (idle, pressure off) and the feed. `source` is the console's bounded disk.
+    pub fn start(config: &CmkConfig, source: Arc<dyn Source>) -> Result<Self, ConsoleError> {
+        let robot = Robot::builtin(ROBOT).map_err(ControlError::from)?;
+        let (rig, io, io_name) = match config.io {
+            IoLink::VirtualRig => {
+                let loopback = SocketAddr::from(([127, 0, 0, 1], 0));
+                let rig = Rig::start(loopback, &robot, RigConfig::for_robot(&robot), None)?;
+                let address = rig.address();
+                (Some(rig), address, format!("virtual rig at modbus://{address}"))
+            }
+            IoLink::Modbus(address) => (None, address, format!("modbus://{address}")),
+        };
+        let project = Project::new(source, ROBOT, robot.clone(), Cell::empty(ROBOT));
+        let connection = Connection::new(io, config.request_timeout, project, config.rate_hz);
+        let board = ModbusBoard::connect(connection.io, connection.options)?;
+        let access = AccessControl::new(config.heartbeat_timeout);
+        let calibration = connection.config.calibration;
+        let supervisor = Arc::new(Supervisor::start(connection.project, Box::new(board), connection.config, access)?);
+        supervisor.wait_snapshot(0, Duration::from_secs(5)).ok_or(ControlError::NotRunning)?;
+        let desk = Arc::new(Mutex::new(Desk {
+            events: VecDeque::new(),
+            self_test: None,
+            self_test_tolerance_lsb: 0.0,
+            run: None,
+            recording: None,
+            trajectory_recording: None,
+            wizard: None,
+            calibration,
+            calibration_file: None,
+            master_panel: None,
+            operators: 0,
+        }));
+        let (state, feed) = feed::start(supervisor.clone(), desk.clone(), io_name.clone())?;
+        Ok(Self {
+            supervisor,
+            robot,
+            rig: Mutex::new(rig),
+            io_name,
+            master: MasterPanel::new(io, config.request_timeout),
+            desk,
+            state,
+            feed: Mutex::new(Some(feed)),
+        })
+    }
+
+    pub fn supervisor(&self) -> &Supervisor {
+        &self.supervisor
+    }
+
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    /// The I/O as the pages name it.
+    pub fn io_name(&self) -> &str {
+        &self.io_name
+    }
+
+    pub fn desk(&self) -> MutexGuard<'_, Desk> {
+        lock(&self.desk)
+    }
+
+    pub fn master(&self) -> &MasterPanel {
+        &self.master
+    }
+
+    /// The pages' state: the latest now, each next one as it comes.
+    pub fn subscribe(&self) -> watch::Receiver<Arc<str>> {
+        self.state.clone()
+    }
+
+    /// Asks the device whether it answers the master-arm registers, for the page to offer
+    /// the panel or not.
+    pub async fn probe_master(&self) {
+        let answers = self.master.probe().await;
+        self.desk().master_panel = Some(answers);
+    }
+
+    /// Registers an operator: `name`, or "operador N".
+    pub fn add_operator(&self, name: Option<&str>) -> Result<(OperatorToken, String), ConsoleError> {
+        let mut desk = self.desk();
+        if desk.operators >= MAX_OPERATORS {
+            return Err(ConsoleError::TooManySessions { max: MAX_OPERATORS });
+        }
+        let name = match name.map(str::trim).filter(|n| !n.is_empty()) {
+            Some(n) if n.chars().count() > MAX_NAME_CHARS || n.chars().any(char::is_control) => {
+                return Err(ConsoleError::bad_request(format!(
+                    "an operator's name has at most {MAX_NAME_CHARS} printable characters"
+                )));
+            }
+            Some(n) => n.to_string(),
+            None => format!("operador {}", desk.operators + 1),
+        };
+        let token = self.supervisor.access().add_operator(&name)?;
+        desk.operators += 1;
+        Ok((token, name))
+    }
+
+    /// Stops the feed, the loop (its last write drops every line) and the rig; idempotent.
+    pub fn shutdown(&self) {
+        if let Some((running, thread)) = lock(&self.feed).take() {
+            running.store(false, Ordering::Release);
+            let _ = thread.join();
+        }
+        self.supervisor.shutdown();
+        if let Some(rig) = lock(&self.rig).take() {
+            rig.stop();
+        }
+    }
+}
+
+impl Drop for Cmk {
+    fn drop(&mut self) {
+        self.shutdown();
+    }
+}
