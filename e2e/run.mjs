@@ -1,4 +1,5 @@
-// The console's end-to-end tests: the issue's eight scenarios in Debian's chromium, against
+// The console's end-to-end tests: the issue's eight scenarios and the CMK pages' (cmk.mjs) in
+// Debian's chromium, against
 // `target/debug/trajeto serve --bind 127.0.0.1:0` over a scratch copy of the examples.
 // Screenshots of each view go to e2e/artifacts/. Run with `node e2e/run.mjs` (or `npm test`
 // in e2e/) after `cargo build`.
@@ -6,6 +7,7 @@
 import assert from 'node:assert/strict';
 import { readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
+import { scenarios as cmkScenarios } from './cmk.mjs';
 import { ARTIFACTS, launch, open, sleep, startConsole, stopConsole, until } from './lib.mjs';
 
 const text = (page, id) => page.getByTestId(id).innerText();
@@ -223,6 +225,8 @@ const scenarios = {
     assert.match(readFileSync(join(server.root, 'examples/cells/thesis/CILIND1.DEF'), 'utf8'), /900/);
   },
 };
+
+Object.assign(scenarios, cmkScenarios);
 
 const only = process.argv[2];
 const server = await startConsole();

@@ -79,10 +79,16 @@ export function sessionLost(error) {
 
 /// The tab's WebSocket: `handlers[type](message)` for each message; reconnects when dropped.
 export function connect(id, handlers, onStatus = () => {}) {
+  stream(`/api/s/${id}/ws`, handlers, onStatus);
+}
+
+/// The WebSocket at `path`: `handlers[type](message)` for each message; reconnects when
+/// dropped.
+export function stream(path, handlers, onStatus = () => {}) {
   let delay = 250;
   const open = () => {
     const scheme = location.protocol === 'https:' ? 'wss' : 'ws';
-    const socket = new WebSocket(`${scheme}://${location.host}/api/s/${id}/ws`);
+    const socket = new WebSocket(`${scheme}://${location.host}${path}`);
     socket.onopen = () => {
       delay = 250;
       onStatus(true);

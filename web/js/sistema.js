@@ -27,7 +27,9 @@ attempt(async () => {
   document.getElementById('about').innerHTML = `
     <div>Robô <b>${escape(info.robot)}</b> · célula <b>${escape(info.cell || 'nenhuma')}</b> ·
     trajetória <b>${escape(info.trajectory || '—')}</b> (${info.points} pontos) · raiz <b>${escape(info.root)}</b> ·
-    ${info.sessions} abas abertas · trajeto ${escape(info.version)}</div>${opened}`;
+    ${info.sessions} abas abertas · trajeto ${escape(info.version)}</div>
+    <div>CMK: <b>${escape(info.cmk || 'sem supervisor')}</b></div>${opened}`;
+  document.getElementById('go-cmk').classList.toggle('disabled', !info.cmk);
   const files = await get('/api/files');
   document.getElementById('files').innerHTML = files.length
     ? files.map((f) => `<li>${link(f)}</li>`).join('')

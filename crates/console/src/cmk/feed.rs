@@ -76,6 +76,8 @@ struct View<'a> {
     lines: Option<Lines>,
     /// The A/D channels' range, V: the bars' ends.
     ad_range_v: (f64, f64),
+    /// The arm's joint limits, deg: the master panel's sliders' ends.
+    limits_deg: [[f64; 2]; trajeto_kin::DOF],
     animation: Option<AnimationView>,
     events: &'a std::collections::VecDeque<EventLine>,
     self_test: Option<&'a SelfTestReport>,
@@ -158,6 +160,7 @@ fn encode(supervisor: &Supervisor, desk: &Desk, io: &str) -> Arc<str> {
             master_cut: bit(s.digital_in, di::MASTER_PRESSURE_CUT),
         }),
         ad_range_v: AD_RANGE.bounds_v(),
+        limits_deg: supervisor.project().robot().joints().each_ref().map(|j| [j.min_rad, j.max_rad].map(f64::to_degrees)),
         animation: supervisor.animation().map(|a| AnimationView { joints_deg: a.joints_deg, tcp: a.tcp }),
         events: &desk.events,
         self_test: desk.self_test.as_ref(),

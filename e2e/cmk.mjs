@@ -1,0 +1,117 @@
+// The CMK pages' end-to-end scenarios, run by run.mjs against the same console: its virtual
+// rig runs in process, behind the real Modbus driver, on its own clock. Every wait is for a
+// state the page shows, with room for a loaded machine.
+
+import assert from 'node:assert/strict';
+import { join } from 'node:path';
+import { ARTIFACTS, open, sleep, until } from './lib.mjs';
+
+const text = (page, id) => page.getByTestId(id).innerText();
+/// The slave's joints as the page shows them (deg).
+const slave = async (page) => (await page.getByTestId('slave-deg').locator('td').allInnerTexts()).slice(1).map(Number);
+
+async function cmk(context, server) {
+  const page = await open(context, server, 'cmk.html');
+  await until(() => text(page, 'mode'), (t) => /modo \S/.test(t) && !/—/.test(t), 'the supervisor state arrives');
+  return page;
+}
+
+/// Takes the control lock (the previous scenario's page may hold it until its heartbeat lapses).
+async function takeControl(page) {
+  await until(
+    async () => {
+      const holder = await text(page, 'holder');
+      if (!/você/.test(holder) && (await page.getByTestId('take-lock').isEnabled())) await page.getByTestId('take-lock').click();
+      return holder;
+    },
+    (h) => /você/.test(h),
+    'this page holds the lock',
+    20_000,
+  );
+  // A stop left by an earlier scenario (a lapsed heartbeat) is cleared first.
+  for (const button of ['acknowledge', 'estop-reset']) {
+    if (await page.getByTestId(button).isVisible()) await page.getByTestId(button).click();
+  }
+  await until(() => text(page, 'stop-state'), (t) => /nenhuma parada/.test(t), 'no stop in force');
+}
+
+async function mode(page, name, shown) {
+  await page.getByTestId(`mode-${name}`).click();
+  await until(() => text(page, 'mode'), (t) => t === `modo ${shown}`, `mode ${shown}`);
+}
+
+async function leave(page) {
+  await mode(page, 'idle', 'parado');
+  await page.getByTestId('release-lock').click();
+  await until(() => text(page, 'holder'), (t) => /livre/.test(t), 'the lock is free');
+}
+
+const shoot = async (page, name) => {
+  await sleep(300);
+  await page.screenshot({ path: join(ARTIFACTS, `${name}.png`) });
+};
+
+export const scenarios = {
+  async 'CMK: take the lock, switch to keyboard, jog a joint by button and by key; another tab watches'(context, server) {
+    const page = await cmk(context, server);
+    await takeControl(page);
+    await mode(page, 'keyboard', 'teclado');
+    await until(() => text(page, 'pressure'), (t) => t === 'pressão ligada', 'the pressure is up');
+    const before = await slave(page);
+    await page.getByTestId('jog-0-plus').click();
+    await until(() => slave(page), (q) => Math.abs(q[0] - (before[0] + 2)) < 0.4, 'J1 moved by +2°', 20_000);
+    await page.locator('body').click({ position: { x: 5, y: 790 } });
+    await page.keyboard.press('w');
+    await until(() => slave(page), (q) => Math.abs(q[1] - (before[1] + 2)) < 0.4, 'the W key moved J2 by +2°', 20_000);
+    const watcher = await cmk(context, server);
+    const me = await page.locator('#me').innerText();
+    await until(() => text(watcher, 'holder'), (t) => t === `controle: ${me}`, 'the other tab sees who holds the lock');
+    assert.ok(!(await watcher.getByTestId('mode-keyboard').isEnabled()), 'a watcher cannot switch modes');
+    assert.ok(!(await watcher.getByTestId('jog-0-plus').isEnabled()), 'nor jog');
+    await shoot(page, 'cmk-keyboard');
+    await shoot(watcher, 'cmk-watcher');
+    assert.deepEqual(page.errors, []);
+    assert.deepEqual(watcher.errors, []);
+    await leave(page);
+  },
+
+  async 'CMK: the emergency stop latches with the pressure off, and resets'(context, server) {
+    const page = await cmk(context, server);
+    await takeControl(page);
+    await mode(page, 'keyboard', 'teclado');
+    await until(() => text(page, 'pressure'), (t) => t === 'pressão ligada', 'the pressure is up');
+    await page.getByTestId('estop').click();
+    await until(() => text(page, 'stop-state'), (t) => /EMERGÊNCIA TRAVADA/.test(t) && /operator/.test(t), 'the page shows the stop latched');
+    await until(() => text(page, 'pressure'), (t) => t === 'pressão desligada', "the rig's pressure is off");
+    assert.ok(await page.getByTestId('estop-reset').isVisible(), 'the reset is offered');
+    // Latched: a mode switch does not bring the pressure back.
+    await page.getByTestId('mode-keyboard').click();
+    await sleep(500);
+    assert.match(await text(page, 'pressure'), /desligada/);
+    await shoot(page, 'cmk-emergency');
+    await page.getByTestId('estop-reset').click();
+    await until(() => text(page, 'stop-state'), (t) => /nenhuma parada/.test(t), 'reset');
+    assert.ok(!(await page.getByTestId('estop-reset').isVisible()), 'the reset is gone');
+    await mode(page, 'keyboard', 'teclado');
+    await until(() => text(page, 'pressure'), (t) => t === 'pressão ligada', 'the pressure is back');
+    assert.deepEqual(page.errors, []);
+    await leave(page);
+  },
+
+  async 'CMK: the self-test fills its table, the master arm leads the slave'(context, server) {
+    const page = await cmk(context, server);
+    await takeControl(page);
+    await page.getByTestId('self-test').click();
+    await until(() => text(page, 'self-test-result'), (t) => t === 'aprovado', 'the self-test passed', 30_000);
+    assert.equal(await page.locator('#self-test-table td.ok').count(), 32, '16 A/D channels and 16 lines ok');
+    await mode(page, 'master_slave', 'mestre-escravo');
+    const before = await slave(page);
+    const target = before[0] + 6;
+    await page.locator('#master-value-0').fill(String(target));
+    await page.getByTestId('master-send').click();
+    await until(() => slave(page), (q) => Math.abs(q[0] - target) < 1, 'the slave follows the master to J1 + 6°', 20_000);
+    await shoot(page, 'cmk-master-selftest');
+    assert.deepEqual(page.errors, []);
+    await leave(page);
+  },
+};
