@@ -144,6 +144,12 @@ impl Controller {
             let summary = run.summary(RunEnd::Interrupted);
             self.emit(Event::RunFinished { summary }, time_s);
         }
+        self.hand_over(next, time_s);
+    }
+
+    /// Replaces the active mode, which ended by itself and said how (a completed run is not
+    /// also an interrupted one).
+    fn hand_over(&mut self, next: Active, time_s: f64) {
         let from = self.active.mode();
         self.active = next;
         let to = self.active.mode();
@@ -364,7 +370,7 @@ impl Controller {
             self.emit(event, time_s);
         }
         if let Some(next) = step.then {
-            self.switch(next, time_s);
+            self.hand_over(next, time_s);
         }
         match self.safety.approve(step.drive, m, dt_s) {
             Ok(approved) => approved,
