@@ -10,18 +10,15 @@ use std::net::{SocketAddr, TcpStream};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+mod common;
+
+use common::{Answer, BEARER, TOKEN, get, post, request};
 use serde_json::{Value, json};
 use trajeto_console::{Config, Console, ConsoleError, ServerLimits, Token};
 
-const TOKEN: &str = "test-token-0123456789abcdef";
-
 /// A console over `root`, served on its own runtime for the rest of the test run.
 fn serve(root: &Path) -> SocketAddr {
-    let token = {
-        let file = root.join(".token");
-        std::fs::write(&file, TOKEN).unwrap();
-        Token::from_file(&file).unwrap()
-    };
+    let token = common::token(root);
     let config = Config {
         bind: "127.0.0.1:0".parse().unwrap(),
         root: root.to_path_buf(),
@@ -35,68 +32,6 @@ fn serve(root: &Path) -> SocketAddr {
         runtime.block_on(console.run()).unwrap();
     });
     address
-}
-
-struct Answer {
-    status: u16,
-    headers: String,
-    body: String,
-}
-
-impl Answer {
-    fn json(&self) -> Value {
-        serde_json::from_str(&self.body).unwrap_or_else(|e| panic!("{e}: {}", self.body))
-    }
-}
-
-/// One HTTP/1.1 request; `auth` is added as a header line (or nothing).
-fn request(address: SocketAddr, method: &str, path: &str, auth: &str, body: Option<&str>) -> Answer {
-    let mut stream = TcpStream::connect(address).unwrap();
-    stream.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
-    let body = body.unwrap_or("");
-    let mut head = format!("{method} {path} HTTP/1.1\r\nHost: {address}\r\nConnection: close\r\n");
-    if !auth.is_empty() {
-        head.push_str(auth);
-        head.push_str("\r\n");
-    }
-    if method == "POST" {
-        head.push_str(&format!("Content-Type: application/json\r\nContent-Length: {}\r\n", body.len()));
-    }
-    head.push_str("\r\n");
-    stream.write_all(head.as_bytes()).unwrap();
-    // A server that refuses a body too large may close before reading it all.
-    let _ = stream.write_all(body.as_bytes());
-    let mut raw = Vec::new();
-    stream.read_to_end(&mut raw).unwrap();
-    let text = String::from_utf8_lossy(&raw).into_owned();
-    let (headers, body) = text.split_once("\r\n\r\n").unwrap_or((&text, ""));
-    let status = headers.split(' ').nth(1).and_then(|s| s.parse().ok()).unwrap_or(0);
-    let body =
-        if headers.to_ascii_lowercase().contains("transfer-encoding: chunked") { unchunk(body) } else { body.into() };
-    Answer { status, headers: headers.to_string(), body }
-}
-
-fn unchunk(mut body: &str) -> String {
-    let mut out = String::new();
-    while let Some((size, rest)) = body.split_once("\r\n") {
-        let n = usize::from_str_radix(size.trim(), 16).unwrap_or(0);
-        if n == 0 {
-            break;
-        }
-        out.push_str(&rest[..n]);
-        body = &rest[n + 2..];
-    }
-    out
-}
-
-const BEARER: &str = "Authorization: Bearer test-token-0123456789abcdef";
-
-fn get(address: SocketAddr, path: &str) -> Answer {
-    request(address, "GET", path, BEARER, None)
-}
-
-fn post(address: SocketAddr, path: &str, body: &str) -> Answer {
-    request(address, "POST", path, BEARER, Some(body))
 }
 
 fn new_session(address: SocketAddr) -> String {

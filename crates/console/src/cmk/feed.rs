@@ -160,7 +160,12 @@ fn encode(supervisor: &Supervisor, desk: &Desk, io: &str) -> Arc<str> {
             master_cut: bit(s.digital_in, di::MASTER_PRESSURE_CUT),
         }),
         ad_range_v: AD_RANGE.bounds_v(),
-        limits_deg: supervisor.project().robot().joints().each_ref().map(|j| [j.min_rad, j.max_rad].map(f64::to_degrees)),
+        limits_deg: supervisor
+            .project()
+            .robot()
+            .joints()
+            .each_ref()
+            .map(|j| [j.min_rad, j.max_rad].map(f64::to_degrees)),
         animation: supervisor.animation().map(|a| AnimationView { joints_deg: a.joints_deg, tcp: a.tcp }),
         events: &desk.events,
         self_test: desk.self_test.as_ref(),

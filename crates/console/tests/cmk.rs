@@ -1,0 +1,315 @@
+//! The CMK routes over real HTTP on 127.0.0.1, against a console whose supervisor drives a
+//! virtual rig through the real Modbus driver: operators and the lock, modes and jogs, the
+//! emergency stop on the rig's lines, files inside the root, bad input answered 4xx, and a
+//! server that stops its loop (every line dropped) when it stops.
+//!
+//! The loop and the rig run in real time on a shared machine: each test waits for states with
+//! generous bounds, and the tests take turns.
+
+#![allow(clippy::unwrap_used)] // a test whose setup fails should panic right there
+
+mod common;
+
+use std::net::SocketAddr;
+use std::path::Path;
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+use common::{get, post};
+use serde_json::{Value, json};
+use trajeto_console::{CmkConfig, Config, Console, IoLink};
+use trajeto_control::rig::{Rig, RigConfig};
+use trajeto_kin::Robot;
+
+/// One real-time bench at a time: each is a rig and a control loop on their own clocks.
+static BENCH: Mutex<()> = Mutex::new(());
+
+/// The coils the loop drives: the KMC line and the pressure enable.
+const DRIVEN_COILS: u16 = 0b11;
+
+struct Bench {
+    address: SocketAddr,
+    rig: Rig,
+    stop: Option<tokio::sync::oneshot::Sender<()>>,
+    server: Option<std::thread::JoinHandle<()>>,
+    _turn: std::sync::MutexGuard<'static, ()>,
+}
+
+impl Bench {
+    /// A rig of the test's own (so the test sees its true state; its watchdog long, so that
+    /// only the loop drops its lines) and a console over `root` driving it.
+    fn start(root: &Path) -> Self {
+        let turn = BENCH.lock().unwrap_or_else(|p| p.into_inner());
+        let robot = Robot::builtin("kraft").unwrap();
+        let rig_config = RigConfig { watchdog_ms: 5000, ..RigConfig::for_robot(&robot) };
+        let rig = Rig::start("127.0.0.1:0".parse().unwrap(), &robot, rig_config, None).unwrap();
+        let cmk =
+            CmkConfig { request_timeout: Duration::from_millis(250), ..CmkConfig::new(IoLink::Modbus(rig.address())) };
+        let config = Config {
+            bind: "127.0.0.1:0".parse().unwrap(),
+            root: root.to_path_buf(),
+            cmk: Some(cmk),
+            ..Config::new(common::token(root))
+        };
+        let console = Console::new(config).unwrap();
+        let address = console.address();
+        let (stop, stopped) = tokio::sync::oneshot::channel::<()>();
+        let server = std::thread::spawn(move || {
+            let runtime = tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build().unwrap();
+            runtime.block_on(console.run_until(async move { drop(stopped.await) })).unwrap();
+        });
+        Self { address, rig, stop: Some(stop), server: Some(server), _turn: turn }
+    }
+
+    fn join(&self, name: &str) -> String {
+        let answer = post(self.address, "/api/cmk/operators", &json!({ "name": name }).to_string());
+        assert_eq!(answer.status, 200, "{}", answer.body);
+        answer.json()["operator"].as_str().unwrap().to_string()
+    }
+
+    /// A command: its status and body.
+    fn command(&self, operator: &str, lock: Option<&str>, command: Value) -> (u16, Value) {
+        let mut body = command;
+        body["operator"] = json!(operator);
+        if let Some(lock) = lock {
+            body["lock"] = json!(lock);
+        }
+        let answer = post(self.address, "/api/cmk/command", &body.to_string());
+        (answer.status, answer.json())
+    }
+
+    fn ok(&self, operator: &str, lock: Option<&str>, command: Value) -> Value {
+        let (status, body) = self.command(operator, lock, command.clone());
+        assert_eq!(status, 200, "{command}: {body}");
+        body
+    }
+
+    fn state(&self) -> Value {
+        let answer = get(self.address, "/api/cmk/state");
+        assert_eq!(answer.status, 200, "{}", answer.body);
+        answer.json()
+    }
+
+    /// The first state within `seconds` that satisfies `until`, heartbeating `lock` meanwhile.
+    fn wait(&self, seconds: f64, operator: &str, lock: &str, until: impl Fn(&Value) -> bool) -> Value {
+        let end = Instant::now() + Duration::from_secs_f64(seconds);
+        let mut last = Value::Null;
+        while Instant::now() < end {
+            self.command(operator, Some(lock), json!({ "op": "heartbeat" }));
+            last = self.state();
+            if until(&last) {
+                return last;
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        panic!("not within {seconds} s; last state: {last:#}");
+    }
+
+    /// Stops the server; it stops the loop on its way out.
+    fn stop(&mut self) {
+        if let Some(stop) = self.stop.take() {
+            let _ = stop.send(());
+        }
+        if let Some(server) = self.server.take() {
+            server.join().unwrap();
+        }
+    }
+}
+
+impl Drop for Bench {
+    fn drop(&mut self) {
+        self.stop();
+    }
+}
+
+fn root() -> tempfile::TempDir {
+    tempfile::tempdir().unwrap()
+}
+
+fn joint(state: &Value, i: usize) -> f64 {
+    state["snapshot"]["slave_deg"][i].as_f64().unwrap()
+}
+
+#[test]
+fn a_console_without_a_supervisor_says_so() {
+    let dir = root();
+    let config = Config {
+        bind: "127.0.0.1:0".parse().unwrap(),
+        root: dir.path().into(),
+        ..Config::new(common::token(dir.path()))
+    };
+    let console = Console::new(config).unwrap();
+    let address = console.address();
+    std::thread::spawn(move || {
+        let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
+        runtime.block_on(console.run()).unwrap();
+    });
+    let answer = get(address, "/api/cmk/state");
+    assert_eq!(answer.status, 404);
+    assert!(answer.body.contains("--io"), "{}", answer.body);
+    assert_eq!(get(address, "/api/info").json()["cmk"], Value::Null);
+}
+
+#[test]
+fn the_lock_holder_jogs_the_others_watch_and_any_operator_stops_the_arm() {
+    let dir = root();
+    let bench = Bench::start(dir.path());
+    assert!(get(bench.address, "/api/info").json()["cmk"].as_str().unwrap().starts_with("modbus://"));
+    let ana = bench.join("ana");
+    let rui = bench.join("rui");
+    assert_eq!(post(bench.address, "/api/cmk/operators", r#"{"name":"ana"}"#).status, 409, "names are unique");
+    let lock = bench.ok(&ana, None, json!({ "op": "take_lock" }))["lock"].as_str().unwrap().to_string();
+    let (status, body) = bench.command(&rui, None, json!({ "op": "take_lock" }));
+    assert_eq!(status, 409, "{body}");
+    assert!(body["message"].as_str().unwrap().contains("ana"), "{body}");
+    let (status, _) = bench.command(&rui, None, json!({ "op": "set_mode", "mode": "keyboard" }));
+    assert_eq!(status, 403, "a watcher cannot command");
+    let (status, _) = bench.command("not-an-operator", None, json!({ "op": "emergency_stop" }));
+    assert_eq!(status, 403, "nor can a stranger stop the arm");
+
+    bench.ok(&ana, Some(&lock), json!({ "op": "set_mode", "mode": "keyboard" }));
+    let start = bench.wait(10.0, &ana, &lock, |s| s["mode"] == "keyboard" && s["lines"]["pressure_ok"] == true);
+    assert_eq!(start["holder"]["name"], "ana");
+    bench.ok(&ana, Some(&lock), json!({ "op": "jog", "jog": { "space": "joint", "joint": 0, "step_deg": 5.0 } }));
+    let q0 = joint(&start, 0);
+    bench.wait(15.0, &ana, &lock, |s| (joint(s, 0) - q0 - 5.0).abs() < 0.5);
+    assert_eq!(bench.rig.state().coils & DRIVEN_COILS, DRIVEN_COILS, "the rig is driven and pressurised");
+
+    // Any operator stops the arm: latched, every line down, until the holder resets it.
+    bench.ok(&rui, None, json!({ "op": "emergency_stop" }));
+    let stopped = bench.wait(10.0, &ana, &lock, |s| s["stop"]["emergency"] == true);
+    assert!(stopped["stop"]["text"].as_str().unwrap().contains("operator"), "{stopped:#}");
+    let end = Instant::now() + Duration::from_secs(5);
+    while bench.rig.state().pressurised && Instant::now() < end {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(!bench.rig.state().pressurised, "the rig's pressure is off");
+    assert!(stopped["events"].as_array().unwrap().iter().any(|e| e["alarm"] == true));
+    bench.ok(&ana, Some(&lock), json!({ "op": "reset_emergency" }));
+    bench.wait(10.0, &ana, &lock, |s| s["stop"].is_null());
+    bench.ok(&ana, Some(&lock), json!({ "op": "release_lock" }));
+    let (status, _) = bench.command(&ana, Some(&lock), json!({ "op": "heartbeat" }));
+    assert_eq!(status, 403, "a released lock is void");
+}
+
+#[test]
+fn positions_recordings_and_runs_stay_inside_the_root() {
+    let dir = root();
+    let bench = Bench::start(dir.path());
+    let ana = bench.join("ana");
+    let lock = bench.ok(&ana, None, json!({ "op": "take_lock" }))["lock"].as_str().unwrap().to_string();
+    let lock = lock.as_str();
+    bench.ok(&ana, Some(lock), json!({ "op": "start_recording", "path": "run.mcap" }));
+    bench.wait(5.0, &ana, lock, |s| s["recording"] == "run.mcap");
+    bench.ok(&ana, Some(lock), json!({ "op": "record_position", "path": "here.ref" }));
+    assert!(dir.path().join("here.ref").is_file());
+    let answer = bench.ok(&ana, Some(lock), json!({ "op": "record_point", "path": "points.ref" }));
+    assert_eq!(answer["points"], 1);
+    let answer = bench.ok(&ana, Some(lock), json!({ "op": "record_point", "path": "points.ref" }));
+    assert_eq!(answer["points"], 2);
+    // A run of the position just recorded, with a gripper instruction after it.
+    let tasks = json!([{ "path": "here.ref", "gripper": "open" }]);
+    bench.ok(&ana, Some(lock), json!({ "op": "run", "tasks": tasks, "speed_percent": 50 }));
+    let done = bench.wait(30.0, &ana, lock, |s| !s["run"].is_null());
+    assert_eq!(done["run"]["end"]["end"], "completed", "{done:#}");
+    let answer = bench.ok(&ana, Some(lock), json!({ "op": "stop_recording" }));
+    assert!(answer["message"].as_str().unwrap().starts_with("run.mcap"), "{answer}");
+    assert!(std::fs::metadata(dir.path().join("run.mcap")).unwrap().len() > 0);
+
+    // Outside the root, or the wrong kind of file: refused, nothing written.
+    for (op, path) in
+        [("record_position", "../escaped.ref"), ("start_recording", "/tmp/escaped.mcap"), ("record_point", "x.txt")]
+    {
+        let (status, body) = bench.command(&ana, Some(lock), json!({ "op": op, "path": path }));
+        assert!((400..500).contains(&status), "{op} {path}: {status} {body}");
+    }
+    assert!(!dir.path().parent().unwrap().join("escaped.ref").exists());
+    let (status, _) = bench.command(&ana, Some(lock), json!({ "op": "run", "tasks": [{ "path": "missing.ref" }] }));
+    assert_eq!(status, 404);
+}
+
+#[test]
+fn bad_commands_are_answered_4xx_with_a_message() {
+    let dir = root();
+    let bench = Bench::start(dir.path());
+    let ana = bench.join("ana");
+    let lock = bench.ok(&ana, None, json!({ "op": "take_lock" }))["lock"].as_str().unwrap().to_string();
+    let lock = Some(lock.as_str());
+    let cases = [
+        (json!({ "op": "fly" }), 400),
+        (json!({ "op": "set_mode", "mode": "warp" }), 400),
+        (json!({ "op": "set_mode", "mode": "automatic" }), 409),
+        (json!({ "op": "run", "tasks": [] }), 400),
+        (json!({ "op": "gamepad", "axes": [f64::MAX, 0.0], "settings": { "deadband": 2.0 } }), 400),
+        (json!({ "op": "record_trajectory", "path": "t.ref", "min_change_deg": -1.0 }), 400),
+        (json!({ "op": "calibration_record" }), 400),
+        (json!({ "op": "calibration_load", "path": "missing.json" }), 404),
+        (json!({ "op": "master", "target": { "joints_deg": [1e9, 0, 0, 0, 0, 0], "gripper_percent": 0 } }), 400),
+        (json!({ "op": "self_test", "tolerance_lsb": -1.0 }), 400),
+    ];
+    for (command, expected) in cases {
+        let (status, body) = bench.command(&ana, lock, command.clone());
+        assert_eq!(status, expected, "{command}: {body}");
+        assert!(!body["message"].as_str().unwrap().is_empty(), "{command}: {body}");
+    }
+    let long = "x".repeat(100);
+    assert_eq!(post(bench.address, "/api/cmk/operators", &json!({ "name": long }).to_string()).status, 400);
+    // The server still serves, and the arm was never stopped by any of it.
+    assert!(bench.state()["stop"].is_null());
+}
+
+#[test]
+fn the_master_panel_and_the_calibration_wizard_drive_the_rig() {
+    let dir = root();
+    let bench = Bench::start(dir.path());
+    let ana = bench.join("ana");
+    let lock = bench.ok(&ana, None, json!({ "op": "take_lock" }))["lock"].as_str().unwrap().to_string();
+    let state = bench.wait(5.0, &ana, &lock, |s| s["master_panel"] == true);
+    let master: Vec<f64> = (0..6).map(|i| state["snapshot"]["master_deg"][i].as_f64().unwrap()).collect();
+    let mut target = master.clone();
+    target[0] += 4.0;
+    let move_to = json!({ "op": "master", "target": { "joints_deg": target, "gripper_percent": 50.0 } });
+    bench.ok(&ana, Some(&lock), move_to);
+    bench.wait(10.0, &ana, &lock, |s| (s["snapshot"]["master_deg"][0].as_f64().unwrap() - target[0]).abs() < 0.5);
+    // The wizard: one step recorded, then back, then cancelled.
+    bench.ok(&ana, Some(&lock), json!({ "op": "calibration_start" }));
+    let started = bench.wait(5.0, &ana, &lock, |s| !s["calibration"]["wizard"].is_null());
+    assert_eq!(started["calibration"]["wizard"]["done"], 0);
+    bench.ok(&ana, Some(&lock), json!({ "op": "calibration_record" }));
+    bench.wait(5.0, &ana, &lock, |s| s["calibration"]["wizard"]["done"] == 1);
+    bench.ok(&ana, Some(&lock), json!({ "op": "calibration_back" }));
+    bench.wait(5.0, &ana, &lock, |s| s["calibration"]["wizard"]["done"] == 0);
+    let (status, _) = bench.command(&ana, Some(&lock), json!({ "op": "calibration_finish", "path": "cal.json" }));
+    assert_eq!(status, 400, "an unfinished calibration is not saved");
+    assert!(!dir.path().join("cal.json").exists());
+    bench.ok(&ana, Some(&lock), json!({ "op": "calibration_cancel" }));
+    // The master's pressure-cut switch is an emergency stop.
+    bench.ok(&ana, None, json!({ "op": "master_cut", "pressed": true }));
+    let stopped = bench.wait(10.0, &ana, &lock, |s| s["stop"]["emergency"] == true);
+    assert!(stopped["stop"]["text"].as_str().unwrap().contains("switch"), "{stopped:#}");
+    assert_eq!(stopped["lines"]["master_cut"], true);
+}
+
+#[test]
+fn stopping_the_server_stops_the_loop_and_drops_every_line() {
+    let dir = root();
+    let mut bench = Bench::start(dir.path());
+    let ana = bench.join("ana");
+    let lock = bench.ok(&ana, None, json!({ "op": "take_lock" }))["lock"].as_str().unwrap().to_string();
+    bench.ok(&ana, Some(&lock), json!({ "op": "set_mode", "mode": "keyboard" }));
+    bench.wait(10.0, &ana, &lock, |s| s["lines"]["pressure_ok"] == true);
+    assert_eq!(bench.rig.state().coils & DRIVEN_COILS, DRIVEN_COILS);
+    let requests = bench.rig.state().requests;
+    let started = Instant::now();
+    bench.stop();
+    // The loop's last write, not the rig's watchdog (5 s), dropped the lines.
+    let state = bench.rig.state();
+    assert_eq!(state.coils, 0, "{state:?}");
+    assert!(!state.pressurised && !state.watchdog_tripped, "{state:?}");
+    assert!(started.elapsed() < Duration::from_secs(4), "stopped in {:?}", started.elapsed());
+    // And nothing talks to the rig after.
+    let after = bench.rig.state().requests;
+    assert!(after > requests);
+    std::thread::sleep(Duration::from_millis(300));
+    assert_eq!(bench.rig.state().requests, after, "the loop is gone");
+}

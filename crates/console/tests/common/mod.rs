@@ -1,0 +1,84 @@
+//! Plain HTTP/1.1 over a TCP stream, for the API's tests: what a browser sends, with no
+//! client library between the test and the server.
+
+#![allow(dead_code)] // each test file uses its own part of these helpers
+#![allow(clippy::unwrap_used)] // a failure in a helper is the test failing
+
+use std::io::{Read, Write};
+use std::net::{SocketAddr, TcpStream};
+use std::path::Path;
+use std::time::Duration;
+
+use serde_json::Value;
+use trajeto_console::Token;
+
+pub const TOKEN: &str = "test-token-0123456789abcdef";
+
+/// The tests' fixed token, through a token file in `root`.
+pub fn token(root: &Path) -> Token {
+    let file = root.join(".token");
+    std::fs::write(&file, TOKEN).unwrap();
+    Token::from_file(&file).unwrap()
+}
+
+pub struct Answer {
+    pub status: u16,
+    pub headers: String,
+    pub body: String,
+}
+
+impl Answer {
+    pub fn json(&self) -> Value {
+        serde_json::from_str(&self.body).unwrap_or_else(|e| panic!("{e}: {}", self.body))
+    }
+}
+
+/// One HTTP/1.1 request; `auth` is added as a header line (or nothing).
+pub fn request(address: SocketAddr, method: &str, path: &str, auth: &str, body: Option<&str>) -> Answer {
+    let mut stream = TcpStream::connect(address).unwrap();
+    stream.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
+    let body = body.unwrap_or("");
+    let mut head = format!("{method} {path} HTTP/1.1\r\nHost: {address}\r\nConnection: close\r\n");
+    if !auth.is_empty() {
+        head.push_str(auth);
+        head.push_str("\r\n");
+    }
+    if method == "POST" {
+        head.push_str(&format!("Content-Type: application/json\r\nContent-Length: {}\r\n", body.len()));
+    }
+    head.push_str("\r\n");
+    stream.write_all(head.as_bytes()).unwrap();
+    // A server that refuses a body too large may close before reading it all.
+    let _ = stream.write_all(body.as_bytes());
+    let mut raw = Vec::new();
+    stream.read_to_end(&mut raw).unwrap();
+    let text = String::from_utf8_lossy(&raw).into_owned();
+    let (headers, body) = text.split_once("\r\n\r\n").unwrap_or((&text, ""));
+    let status = headers.split(' ').nth(1).and_then(|s| s.parse().ok()).unwrap_or(0);
+    let body =
+        if headers.to_ascii_lowercase().contains("transfer-encoding: chunked") { unchunk(body) } else { body.into() };
+    Answer { status, headers: headers.to_string(), body }
+}
+
+pub fn unchunk(mut body: &str) -> String {
+    let mut out = String::new();
+    while let Some((size, rest)) = body.split_once("\r\n") {
+        let n = usize::from_str_radix(size.trim(), 16).unwrap_or(0);
+        if n == 0 {
+            break;
+        }
+        out.push_str(&rest[..n]);
+        body = &rest[n + 2..];
+    }
+    out
+}
+
+pub const BEARER: &str = "Authorization: Bearer test-token-0123456789abcdef";
+
+pub fn get(address: SocketAddr, path: &str) -> Answer {
+    request(address, "GET", path, BEARER, None)
+}
+
+pub fn post(address: SocketAddr, path: &str, body: &str) -> Answer {
+    request(address, "POST", path, BEARER, Some(body))
+}
