@@ -165,7 +165,7 @@ pub fn seeds_in(dir: &std::path::Path, extensions: &[&str]) -> Vec<Vec<u8>> {
 
 /// The seed of every property test's draws, unless `PROPTEST_RNG_SEED` gives another: a test
 /// run gives the same verdict each time, and a longer pass with a new seed explores further.
-pub const SEED: u64 = 0x7472_616a_6574_6f; // "trajeto"
+pub const SEED: u64 = 0x0074_7261_6a65_746f; // "trajeto"
 
 /// Cases per fuzz test: 1024, the short pass of the default test run (a second or so each);
 /// `PROPTEST_CASES` sets another number for a longer pass. Draws come from [`SEED`].
