@@ -3,6 +3,7 @@
 // state the page shows, with room for a loaded machine.
 
 import assert from 'node:assert/strict';
+import { existsSync, statSync } from 'node:fs';
 import { join } from 'node:path';
 import { ARTIFACTS, open, sleep, until } from './lib.mjs';
 
@@ -52,6 +53,35 @@ const shoot = async (page, name) => {
 };
 
 export const scenarios = {
+  async 'CMK: record a position and an MCAP, jog away, run the position back in automatic mode'(context, server) {
+    const page = await cmk(context, server);
+    await takeControl(page);
+    await page.getByTestId('record-start').click();
+    await until(() => text(page, 'recording'), (t) => t === 'gravando cmk.mcap', 'the MCAP recording runs');
+    await mode(page, 'keyboard', 'teclado');
+    const home = await slave(page);
+    await page.fill('#ref-path', 'home.ref');
+    await page.click('#record-position');
+    await until(() => page.locator('#message').innerText(), (m) => /home\.ref/.test(m), 'the position is saved');
+    await page.getByTestId('jog-0-plus').click();
+    await until(() => slave(page), (q) => Math.abs(q[0] - (home[0] + 2)) < 0.4, 'J1 moved away by +2°', 20_000);
+    await page.locator('#tasks .task-path').first().fill('home.ref');
+    await page.locator('#tasks .task-gripper').first().selectOption('open');
+    await page.getByTestId('run').click();
+    await until(() => text(page, 'run-summary'), (t) => /concluída/.test(t), 'the run completed', 30_000);
+    const back = await slave(page);
+    assert.ok(Math.abs(back[0] - home[0]) < 0.5, `J1 is back at ${home[0]}: ${back[0]}`);
+    await shoot(page, 'cmk-automatic');
+    await page.getByTestId('record-stop').click();
+    await until(() => text(page, 'recording'), (t) => t === 'sem gravação', 'the recording stopped');
+    const mcap = join(server.root, 'cmk.mcap');
+    assert.ok(existsSync(mcap) && statSync(mcap).size > 1000, 'the MCAP file is in the root');
+    assert.ok(existsSync(join(server.root, 'home.ref')), 'the position file is in the root');
+    assert.deepEqual(page.errors, []);
+    await leave(page);
+  },
+
+
   async 'CMK: take the lock, switch to keyboard, jog a joint by button and by key; another tab watches'(context, server) {
     const page = await cmk(context, server);
     await takeControl(page);

@@ -19,7 +19,7 @@ const MODES = [
 const MODE_NAMES = Object.fromEntries(MODES);
 const CARTESIAN = ['x', 'y', 'z', 'ψ', 'θ', 'φ'];
 /// The A/D channels (README, "Supervisor (CMK)"): 0–7 the slave's, 8–15 the master's.
-const CHANNELS = ['J1', 'J2', 'J3', 'J4', 'J5', 'J6', 'garra', 'rotação', 'J1', 'J2', 'J3', 'J4', 'J5', 'J6', 'garra', 'botão rot.'];
+const CHANNELS = ['J1', 'J2', 'J3', 'J4', 'J5', 'J6', 'garra', 'rotação', 'J1', 'J2', 'J3', 'J4', 'J5', 'J6', 'garra', 'botão'];
 const KEYS = { q: [0, 1], a: [0, -1], w: [1, 1], s: [1, -1], e: [2, 1], d: [2, -1], r: [3, 1], f: [3, -1], t: [4, 1], g: [4, -1], y: [5, 1], h: [5, -1] };
 const HEARTBEAT_MS = 500;
 const GAMEPAD_MS = 100;
@@ -216,6 +216,8 @@ function render() {
     $('progress-text').textContent = `trajetória ${status.item}/${status.items} · ${status.phase === 'gripper' ? 'garra' : 'movendo'} · ${fmt(100 * status.progress, 0)} %`;
     $('run-error').textContent = `erro máx. ° ${status.max_tracking_error_deg.map((e) => fmt(e, 2)).join(' ')}`;
   } else {
+    $('progress').value = 0;
+    $('run-error').textContent = '';
     $('progress-text').textContent = status.mode === 'self_test' ? `auto-teste passo ${status.step}/${status.steps}` : '—';
   }
   const run = state.run;

@@ -277,7 +277,7 @@ fn execute(
                 .collect::<Result<Vec<_>, ConsoleError>>()?;
             let n = items.len();
             supervisor.run(&lock, items, RunOptions { speed_percent })?;
-            Answer::say(format!("running {n} trajectories"))
+            Answer::say(format!("running the task list ({n})"))
         }
         Command::SelfTest { tolerance_lsb } => {
             let options = SelfTestOptions {

@@ -180,12 +180,27 @@ fn encode(supervisor: &Supervisor, desk: &Desk, io: &str) -> Arc<str> {
     serde_json::to_string(&view).map_or_else(|_| Arc::from("{\"type\":\"error\"}"), Arc::from)
 }
 
-/// Starts the feed: the receiver the pages subscribe through, and the thread with its flag.
+/// The feed's thread.
+#[derive(Debug)]
+pub struct Feed {
+    running: Arc<AtomicBool>,
+    thread: JoinHandle<()>,
+}
+
+impl Feed {
+    /// Stops the thread; its sender drops with it, which ends every page's stream.
+    pub fn stop(self) {
+        self.running.store(false, Ordering::Release);
+        let _ = self.thread.join();
+    }
+}
+
+/// Starts the feed: the receiver the pages subscribe through, and the thread.
 pub fn start(
     supervisor: Arc<Supervisor>,
     desk: Arc<Mutex<Desk>>,
     io: String,
-) -> Result<(watch::Receiver<Arc<str>>, (Arc<AtomicBool>, JoinHandle<()>)), ControlError> {
+) -> Result<(watch::Receiver<Arc<str>>, Feed), ControlError> {
     let first = encode(&supervisor, &lock(&desk), &io);
     let (sender, receiver) = watch::channel(first);
     let running = Arc::new(AtomicBool::new(true));
@@ -208,5 +223,5 @@ pub fn start(
             }
         })
         .map_err(ControlError::Thread)?;
-    Ok((receiver, (running, thread)))
+    Ok((receiver, Feed { running, thread }))
 }

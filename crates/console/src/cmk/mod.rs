@@ -13,9 +13,7 @@ mod master;
 
 use std::collections::VecDeque;
 use std::net::SocketAddr;
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
-use std::thread::JoinHandle;
 use std::time::Duration;
 
 use tokio::sync::watch;
@@ -103,7 +101,7 @@ pub struct Cmk {
     /// The latest state; the feed holds the sender, so a stopped feed closes every page's
     /// stream.
     state: watch::Receiver<Arc<str>>,
-    feed: Mutex<Option<(Arc<AtomicBool>, JoinHandle<()>)>>,
+    feed: Mutex<Option<feed::Feed>>,
 }
 
 impl Cmk {
@@ -208,9 +206,8 @@ impl Cmk {
 
     /// Stops the feed, the loop (its last write drops every line) and the rig; idempotent.
     pub fn shutdown(&self) {
-        if let Some((running, thread)) = lock(&self.feed).take() {
-            running.store(false, Ordering::Release);
-            let _ = thread.join();
+        if let Some(feed) = lock(&self.feed).take() {
+            feed.stop();
         }
         self.supervisor.shutdown();
         if let Some(rig) = lock(&self.rig).take() {
