@@ -82,6 +82,12 @@ impl RobotChoice {
         match Project::for_trajectory(source, &trajectory, path, given) {
             Ok(project) => Ok((trajectory, project)),
             Err(e @ AppError::NoRobot { .. }) => Err(CliError::usage(format!("{e} with --robot NAME|FILE"))),
+            // The way on: another cell, or the robot alone when the cell's objects are not needed.
+            Err(e @ AppError::HeaderCell { .. }) if cell.is_none() => {
+                let instead =
+                    if needs_cell { "the cell with --cell CELL.toml" } else { "the robot with --robot NAME|FILE" };
+                Err(CliError::message(format!("{}; give {instead}", CliError::from(e).text())))
+            }
             Err(e) => Err(e.into()),
         }
     }

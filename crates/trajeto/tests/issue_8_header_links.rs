@@ -165,4 +165,16 @@ fn a_limits_check_needs_no_cell_file() {
         assert_eq!(o.status.code(), Some(1));
         assert!(stderr(&o).contains(if file == "via.ref" { "PAINEL99" } else { "gone/cell.toml" }), "{}", stderr(&o));
     }
+    // Without --robot, the missing cell is the only place the robot is named: the error says
+    // which file is missing and how to go on.
+    let o = run_in(d, &["check", "gone.ref", "--tests", "limits"], "");
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("gone/cell.toml") && stderr(&o).contains("give the robot with --robot"),
+        "{}",
+        stderr(&o)
+    );
+    let o = run_in(d, &["check", "gone.ref"], "");
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("give the cell with --cell CELL.toml"), "{}", stderr(&o));
 }
