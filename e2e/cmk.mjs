@@ -10,6 +10,10 @@ import { ARTIFACTS, open, sleep, until } from './lib.mjs';
 const text = (page, id) => page.getByTestId(id).innerText();
 /// The slave's joints as the page shows them (deg).
 const slave = async (page) => (await page.getByTestId('slave-deg').locator('td').allInnerTexts()).slice(1).map(Number);
+const master = async (page) => (await page.getByTestId('master-deg').locator('td').allInnerTexts()).slice(1).map(Number);
+const near = (a, b, tolerance) => a.every((v, i) => Math.abs(v - b[i]) < tolerance);
+/// The tool's pose as the page shows it (x y z mm, ψ θ φ deg).
+const tcp = async (page) => (await page.getByTestId('tcp').locator('td').allInnerTexts()).slice(1).map(Number);
 
 async function cmk(context, server) {
   const page = await open(context, server, 'cmk.html');
@@ -105,6 +109,39 @@ export const scenarios = {
     await leave(page);
   },
 
+  async 'CMK: a gamepad in space-mouse mode moves the tool along x, and a centred stick stops it'(context, server) {
+    const page = await cmk(context, server);
+    // A standard-layout pad whose axes the test sets: the page polls navigator.getGamepads.
+    await page.evaluate(() => {
+      window.testPad = { id: 'test pad (standard)', connected: true, mapping: 'standard', axes: [0, 0, 0, 0], buttons: [] };
+      Object.defineProperty(navigator, 'getGamepads', { configurable: true, value: () => [window.testPad] });
+    });
+    await until(() => text(page, 'gamepad'), (t) => t === 'test pad (standard)', 'the page sees the pad');
+    await takeControl(page);
+    await mode(page, 'space_mouse', 'space mouse');
+    const before = await tcp(page);
+    await page.evaluate(() => { window.testPad.axes = [0.8, 0, 0, 0]; });
+    const moved = await until(() => tcp(page), (p) => p[0] - before[0] > 10, 'the tool moved 10 mm along +x', 20_000);
+    const drift = Math.abs(moved[1] - before[1]) + Math.abs(moved[2] - before[2]);
+    assert.ok(drift < moved[0] - before[0], `mostly along x: ${before} → ${moved}`);
+    await page.evaluate(() => { window.testPad.axes = [0, 0, 0, 0]; });
+    let last = await tcp(page);
+    await until(
+      async () => {
+        await sleep(500);
+        const now = await tcp(page);
+        const step = Math.hypot(now[0] - last[0], now[1] - last[1], now[2] - last[2]);
+        last = now;
+        return step;
+      },
+      (step) => step < 0.5,
+      'the tool stops once the stick is centred',
+      20_000,
+    );
+    assert.deepEqual(page.errors, []);
+    await leave(page);
+  },
+
   async 'CMK: the emergency stop latches with the pressure off, and resets'(context, server) {
     const page = await cmk(context, server);
     await takeControl(page);
@@ -134,13 +171,33 @@ export const scenarios = {
     await page.getByTestId('self-test').click();
     await until(() => text(page, 'self-test-result'), (t) => t === 'aprovado', 'the self-test passed', 30_000);
     assert.equal(await page.locator('#self-test-table td.ok').count(), 32, '16 A/D channels and 16 lines ok');
+    // The master is brought to where the slave is before it takes over (an earlier scenario
+    // may have moved the slave away from it), as an operator would.
+    await page.click('#master-from-slave');
+    await page.getByTestId('master-send').click();
+    await until(async () => [await master(page), await slave(page)], ([m, q]) => near(m, q, 1), 'the master is where the slave is', 20_000);
     await mode(page, 'master_slave', 'mestre-escravo');
     const before = await slave(page);
     const target = before[0] + 6;
     await page.locator('#master-value-0').fill(String(target));
     await page.getByTestId('master-send').click();
     await until(() => slave(page), (q) => Math.abs(q[0] - target) < 1, 'the slave follows the master to J1 + 6°', 20_000);
+    assert.equal(await text(page, 'progress'), 'mestre-escravo: o escravo segue o mestre');
     await shoot(page, 'cmk-master-selftest');
+    // A master left 15° away does not take the slave with a jump: the slave holds, and the page
+    // says to align the master first.
+    await mode(page, 'idle', 'parado');
+    const held = await slave(page);
+    await page.locator('#master-value-0').fill(String(held[0] + 15));
+    await page.getByTestId('master-send').click();
+    await until(() => master(page), (m) => Math.abs(m[0] - (held[0] + 15)) < 1, 'the master is 15° away');
+    await mode(page, 'master_slave', 'mestre-escravo');
+    await until(() => text(page, 'progress'), (t) => /alinhe o mestre/.test(t), 'the page asks to align the master');
+    await sleep(1000);
+    assert.ok(Math.abs((await slave(page))[0] - held[0]) < 1, 'the slave held');
+    await page.click('#master-from-slave');
+    await page.getByTestId('master-send').click();
+    await until(() => text(page, 'progress'), (t) => /segue o mestre/.test(t), 'aligned, the slave follows');
     assert.deepEqual(page.errors, []);
     await leave(page);
   },

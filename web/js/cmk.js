@@ -218,7 +218,7 @@ function render() {
   } else {
     $('progress').value = 0;
     $('run-error').textContent = '';
-    $('progress-text').textContent = status.mode === 'self_test' ? `auto-teste passo ${status.step}/${status.steps}` : '—';
+    $('progress-text').textContent = idleProgress(status);
   }
   const run = state.run;
   $('run-summary').textContent = run
@@ -320,6 +320,16 @@ document.addEventListener('keydown', (event) => {
   event.preventDefault();
   jog(key[0], key[1]);
 });
+
+// What the progress line says outside automatic runs: the self-test's step, or whether the
+// slave follows the master (it holds until the master is brought to it, §6's bumpless switch).
+function idleProgress(status) {
+  if (status.mode === 'self_test') return `auto-teste passo ${status.step}/${status.steps}`;
+  if (status.mode === 'master_slave') {
+    return status.aligned ? 'mestre-escravo: o escravo segue o mestre' : 'mestre-escravo: alinhe o mestre ao escravo (o escravo espera)';
+  }
+  return '—';
+}
 
 // The gamepad, polled while the space-mouse mode is on: its sticks go to the server as they
 // are, and the server applies the deadband and the scale.
