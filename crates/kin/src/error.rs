@@ -74,8 +74,8 @@ pub enum KinError {
 
     /// A URDF that does not describe a 6R arm trajeto can take; `file` names it. (Boxed:
     /// the problems name several links and joints, and every result carries this type.)
-    #[error("{file}: {problem}")]
-    Urdf { file: String, problem: Box<UrdfProblem> },
+    #[error("{file}{}: {problem}", line.map(|l| format!(":{l}")).unwrap_or_default())]
+    Urdf { file: String, line: Option<usize>, problem: Box<UrdfProblem> },
 
     /// A robot that cannot be written as a description file.
     #[error("robot `{robot}` cannot be written as TOML: {message}")]
@@ -203,4 +203,27 @@ pub enum UrdfProblem {
     SeventhJoint { joint: String, root: String, tip: String },
     #[error("only {found} movable joints between `{root}` and `{tip}`: trajeto takes six")]
     TooFewJoints { found: usize, root: String, tip: String },
+}
+
+impl UrdfProblem {
+    /// The element the problem is about, as its tag and name (`("joint", "joint_3")`), so
+    /// that the message can give its line.
+    pub fn element(&self) -> Option<(&'static str, &str)> {
+        match self {
+            UrdfProblem::MissingLink { joint, .. }
+            | UrdfProblem::NotRevolute { joint, .. }
+            | UrdfProblem::ContinuousWithoutLimits { joint }
+            | UrdfProblem::NoLimits { joint }
+            | UrdfProblem::Mimic { joint, .. }
+            | UrdfProblem::ZeroAxis { joint }
+            | UrdfProblem::NotFinite { joint }
+            | UrdfProblem::SeventhJoint { joint, .. } => Some(("joint", joint)),
+            UrdfProblem::TwoParents { link, .. } => Some(("link", link)),
+            UrdfProblem::NotXml { .. }
+            | UrdfProblem::Roots { .. }
+            | UrdfProblem::UnknownTip { .. }
+            | UrdfProblem::AmbiguousTip { .. }
+            | UrdfProblem::TooFewJoints { .. } => None,
+        }
+    }
 }

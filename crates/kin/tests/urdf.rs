@@ -26,15 +26,16 @@ fn problem(e: KinError) -> UrdfProblem {
 
 #[test]
 fn broken_urdfs_are_refused_naming_what_is_wrong() {
+    // The file's name, then the line of the joint named, where there is one.
     let cases: [(&str, &str, &[&str]); 4] = [
-        ("prismatic_joint_in_chain.urdf", "NotRevolute", &["joint `joint_3` is prismatic"]),
-        ("seven_revolute_joints.urdf", "SeventhJoint", &["joint `joint_7` is a seventh movable joint"]),
+        ("prismatic_joint_in_chain.urdf", "NotRevolute", &[".urdf:25: joint `joint_3` is prismatic"]),
+        ("seven_revolute_joints.urdf", "SeventhJoint", &[".urdf:54: joint `joint_7` is a seventh movable joint"]),
         (
             "missing_parent_link.urdf",
             "MissingLink",
-            &["joint `joint_4`", "parent link `link_3_missing` does not exist"],
+            &[".urdf:32: joint `joint_4`", "parent link `link_3_missing` does not exist"],
         ),
-        ("not_xml.urdf", "NotXml", &["not a URDF robot (XML)"]),
+        ("not_xml.urdf", "NotXml", &[".urdf: not a URDF robot (XML)"]),
     ];
     for (file, variant, pieces) in cases {
         let path = format!("{}/tests/fixtures/urdf_bad/{file}", env!("CARGO_MANIFEST_DIR"));

@@ -3,6 +3,7 @@
 use std::collections::HashMap;
 
 use nalgebra::Vector3;
+use trajeto_io::LineIndex;
 use urdf_rs::{Geometry, JointType};
 
 use super::mm_from_m;
@@ -17,6 +18,19 @@ use crate::{DOF, KinError, Pose, Robot, UrdfProblem, rpy_matrix};
 
 /// ROS-Industrial's name for the flange link: the tip when several leaves tie.
 const TOOL0: &str = "tool0";
+
+/// The line of the first `<tag … name="name" …>` in `text` (urdf-rs keeps no positions).
+fn element_line(text: &str, tag: &str, name: &str) -> Option<usize> {
+    let open = format!("<{tag}");
+    let (double, single) = (format!("name=\"{name}\""), format!("name='{name}'"));
+    text.match_indices(&open).find_map(|(start, _)| {
+        let rest = &text[start + open.len()..];
+        let head = rest.split('>').next()?;
+        let is_tag = rest.starts_with(|c: char| c.is_whitespace());
+        let named = head.split_whitespace().map(|a| a.trim_end_matches('/')).any(|a| a == double || a == single);
+        (is_tag && named).then(|| LineIndex::new(text).line_column(text, start).0)
+    })
+}
 
 /// The robot a URDF describes; `file` names it in messages.
 pub(crate) fn robot_from_urdf(text: &str, file: &str, tip: Option<&str>) -> Result<Robot, KinError> {
@@ -33,7 +47,10 @@ pub fn description_from_urdf(
     file: &str,
     tip: Option<&str>,
 ) -> Result<(RobotDescription, Vec<String>), KinError> {
-    let refuse = |problem| KinError::Urdf { file: file.to_string(), problem: Box::new(problem) };
+    let refuse = |problem: UrdfProblem| {
+        let line = problem.element().and_then(|(tag, name)| element_line(text, tag, name));
+        KinError::Urdf { file: file.to_string(), line, problem: Box::new(problem) }
+    };
     let urdf = urdf_rs::read_from_string(text).map_err(|e| {
         let message = e.to_string().lines().next().unwrap_or_default().trim().to_string();
         refuse(UrdfProblem::NotXml { message })
@@ -399,5 +416,19 @@ fn solids(geometry: &Geometry, placed: &Pose) -> Vec<(BodyShape, Pose)> {
         }
         Geometry::Sphere { radius } => vec![(BodyShape::Sphere { radius_mm: mm_from_m(*radius) }, *placed)],
         Geometry::Mesh { .. } => Vec::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::element_line;
+
+    #[test]
+    fn an_element_is_found_by_its_tag_and_name() {
+        let text = "<robot name=\"r\">\n  <link name='l1'/>\n  <joint_group name=\"j1\"/>\n  <joint type=\"revolute\" name=\"j1\">\n</robot>";
+        assert_eq!(element_line(text, "link", "l1"), Some(2), "single quotes, self-closing");
+        assert_eq!(element_line(text, "joint", "j1"), Some(4), "not the longer tag before it");
+        assert_eq!(element_line(text, "joint", "j2"), None);
+        assert_eq!(element_line(text, "link", "r"), None, "the robot's name is not a link's");
     }
 }
