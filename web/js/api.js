@@ -136,4 +136,9 @@ export async function attempt(work) {
   }
 }
 
-export const fmt = (v, digits = 2) => (Number.isFinite(v) ? v.toFixed(digits) : String(v));
+/// `v` to `digits` decimals; a value that rounds to zero shows as 0, not −0.
+export const fmt = (v, digits = 2) => {
+  if (!Number.isFinite(v)) return String(v);
+  const text = v.toFixed(digits);
+  return Number(text) === 0 ? (0).toFixed(digits) : text;
+};
