@@ -395,9 +395,10 @@ impl ClosedForm {
         let Ok(pairs) = turn_twice_onto(&a4, &a5, &Vector3::zeros(), &a6, &(w * a6), 1e-9) else { return out };
         let side = if a6.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
         let probe = a6.cross(&side).normalize();
+        // (R4·R5)ᵀ·w·probe, turned back about axis 4 then 5 rather than built as matrices.
         let sixth = |q4: f64, q5: f64| {
-            let rest = (rotation(&a4, q4) * rotation(&a5, q5)).transpose() * w;
-            turn_onto(&Axis { w: a6, r: Vector3::zeros() }, &probe, &(rest * probe))
+            let rest_probe = turn(&a5, -q5, &turn(&a4, -q4, &(w * probe)));
+            turn_onto(&Axis { w: a6, r: Vector3::zeros() }, &probe, &rest_probe)
         };
         let label = |q5: f64| if (self.wrist_lean + q5).sin() >= 0.0 { Wrist::NoFlip } else { Wrist::Flip };
         for (q4, q5) in pairs.iter() {
@@ -554,9 +555,12 @@ impl Robot {
         for (q123, shoulder, elbow) in ordered {
             let r123 = (0..3).fold(Matrix3::<f64>::identity(), |r, k| r * rotation(&form.axes[k].w, q123[k]));
             let w = r123.transpose() * flange.rotation * form.zero_flange_t;
-            let mut wrists: Vec<(Wrist, [f64; 3])> = form.wrist_solutions(&w, wrist_hint).iter().collect();
-            wrists.sort_by_key(|(wrist, _)| *wrist == Wrist::Flip);
-            for (wrist, q456) in wrists {
+            let wrists = form.wrist_solutions(&w, wrist_hint);
+            // No flip first, then flip.
+            let ordered_wrists = [false, true]
+                .into_iter()
+                .flat_map(|flip| wrists.iter().filter(move |(wrist, _)| (*wrist == Wrist::Flip) == flip));
+            for (wrist, q456) in ordered_wrists {
                 let q: JointVector = std::array::from_fn(|i| wrap(if i < 3 { q123[i] } else { q456[i - 3] }));
                 let (e_pos, e_rot) = pose_error(&self.tcp_pose(&q), target);
                 if e_pos > ACCEPT * form.size_mm || e_rot > ACCEPT {
