@@ -26,7 +26,10 @@ async function takeControl(page) {
   await until(
     async () => {
       const holder = await text(page, 'holder');
-      if (!/você/.test(holder) && (await page.getByTestId('take-lock').isEnabled())) await page.getByTestId('take-lock').click();
+      // A click may race the state that an earlier click's answer brings (the button then
+      // turns disabled before this one lands): it is given up, and the holder read again.
+      const button = page.getByTestId('take-lock');
+      if (!/você/.test(holder) && (await button.isEnabled())) await button.click({ timeout: 1000 }).catch(() => {});
       return holder;
     },
     (h) => /você/.test(h),
@@ -35,7 +38,7 @@ async function takeControl(page) {
   );
   // A stop left by an earlier scenario (a lapsed heartbeat) is cleared first.
   for (const button of ['acknowledge', 'estop-reset']) {
-    if (await page.getByTestId(button).isVisible()) await page.getByTestId(button).click();
+    if (await page.getByTestId(button).isVisible()) await page.getByTestId(button).click({ timeout: 1000 }).catch(() => {});
   }
   await until(() => text(page, 'stop-state'), (t) => /nenhuma parada/.test(t), 'no stop in force');
 }
