@@ -8,12 +8,13 @@ import { join } from 'node:path';
 import { ARTIFACTS, open, sleep, until } from './lib.mjs';
 
 const text = (page, id) => page.getByTestId(id).innerText();
-/// The slave's joints as the page shows them (deg).
-const slave = async (page) => (await page.getByTestId('slave-deg').locator('td').allInnerTexts()).slice(1).map(Number);
-const master = async (page) => (await page.getByTestId('master-deg').locator('td').allInnerTexts()).slice(1).map(Number);
+/// The numbers of a table row the page shows, after its label.
+const row = async (page, id) => (await page.getByTestId(id).locator('td').allInnerTexts()).slice(1).map(Number);
+/// The slave's and the master's joints (deg), the tool's pose (x y z mm, ψ θ φ deg).
+const slave = (page) => row(page, 'slave-deg');
+const master = (page) => row(page, 'master-deg');
+const tcp = (page) => row(page, 'tcp');
 const near = (a, b, tolerance) => a.every((v, i) => Math.abs(v - b[i]) < tolerance);
-/// The tool's pose as the page shows it (x y z mm, ψ θ φ deg).
-const tcp = async (page) => (await page.getByTestId('tcp').locator('td').allInnerTexts()).slice(1).map(Number);
 
 async function cmk(context, server) {
   const page = await open(context, server, 'cmk.html');

@@ -4,24 +4,30 @@
 #![allow(clippy::unwrap_used)] // in the helpers too: a failure there is the test failing
 
 use std::io::{BufRead, BufReader, Read, Write};
-use std::process::{Command, Stdio};
+use std::process::{Child, Command, Stdio};
 
 fn trajeto() -> Command {
     Command::new(env!("CARGO_BIN_EXE_trajeto"))
 }
 
-#[test]
-fn serve_prints_its_address_with_the_token_and_serves() {
-    let dir = tempfile::tempdir().unwrap();
+/// `trajeto serve` on `bind` over `root`, and the first line it printed.
+fn serve(bind: &str, root: &std::path::Path) -> (Child, String) {
     let mut child = trajeto()
-        .args(["serve", "--bind", "127.0.0.1:0", "--root"])
-        .arg(dir.path())
+        .args(["serve", "--bind", bind, "--root"])
+        .arg(root)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
     let mut line = String::new();
     BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
+    (child, line)
+}
+
+#[test]
+fn serve_prints_its_address_with_the_token_and_serves() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mut child, line) = serve("127.0.0.1:0", dir.path());
     let url = line.trim().strip_prefix("trajeto console: http://").unwrap_or_else(|| panic!("{line}"));
     let (address, token) = url.split_once("/?token=").unwrap();
     assert_eq!(token.len(), 64, "a 256-bit token in hex");
@@ -52,15 +58,7 @@ fn a_file_outside_the_root_is_refused_at_start() {
 #[test]
 fn listening_on_every_interface_is_said_on_stderr() {
     let dir = tempfile::tempdir().unwrap();
-    let mut child = trajeto()
-        .args(["serve", "--bind", "0.0.0.0:0", "--root"])
-        .arg(dir.path())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
+    let (mut child, line) = serve("0.0.0.0:0", dir.path());
     child.kill().unwrap();
     let mut stderr = String::new();
     child.stderr.take().unwrap().read_to_string(&mut stderr).unwrap();
