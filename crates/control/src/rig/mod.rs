@@ -5,10 +5,18 @@
 //!
 //! The master arm is moved through the rig's own registers ([`crate::io::map::rig`]) or, in
 //! process, through [`Rig::set_master`] and its siblings. `--log` writes one JSON line per
-//! request received (with what was answered) and per thing the rig did by itself.
+//! request received (with what was answered), per thing the rig did by itself and per
+//! [`Notice`] of its server, which [`Rig::take_notices`] also hands out.
+//!
+//! As a module with connection-loss detection, the rig fails safe: only the controlling
+//! master's output writes feed its watchdog, and the controller's connection closing drops
+//! every coil ([`service`]). Its server survives what clients do to it ([`server`], [`frame`]).
 
 mod fault;
+mod frame;
 mod model;
+mod notice;
+mod server;
 mod service;
 
 use std::fs::File;
@@ -16,17 +24,19 @@ use std::io::{BufWriter, Write};
 use std::net::SocketAddr;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use serde_json::json;
 use tokio_modbus::prelude::{ExceptionCode, Request, Response};
-use tokio_modbus::server::tcp::Server;
 use trajeto_kin::{DOF, Robot};
 
 pub use fault::{Fault, NOISY_LSB};
 pub use model::{Happening, Model, RigState};
+pub use notice::Notice;
+pub use server::MAX_CONNECTIONS;
 
 use crate::ControlError;
 use crate::calibration::Calibration;
@@ -38,11 +48,15 @@ const TICK: Duration = Duration::from_millis(1);
 const MAX_TICK_S: f64 = 0.05;
 /// Its log is flushed this often.
 const FLUSH_EVERY: Duration = Duration::from_millis(100);
+/// Notices held for [`Rig::take_notices`]'s reader; past them, new ones are dropped (from the
+/// channel only: the log has them all), so that a slow reader never holds the server up.
+pub const NOTICES_QUEUED: usize = 256;
 
 /// How the virtual cell behaves.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RigConfig {
-    /// Without a request for this long, every coil drops. Default 500 ms.
+    /// Without an output write from the controlling master for this long, every coil drops.
+    /// Default 500 ms.
     pub watchdog_ms: u64,
     pub faults: Vec<Fault>,
     /// A/D noise, ± counts (triangular). Default 1.5.
@@ -81,14 +95,46 @@ impl RigConfig {
     }
 }
 
-/// The shared state: the model and the log.
+/// The shared state: the model, who controls its outputs, and the log.
 #[derive(Debug)]
 pub(crate) struct Core {
     pub model: Model,
     log: Option<BufWriter<File>>,
+    notices: SyncSender<Notice>,
+    controller: Option<service::Controller>,
+    refused_writes: u64,
+    connections: usize,
+}
+
+fn lock(core: &Mutex<Core>) -> MutexGuard<'_, Core> {
+    core.lock().unwrap_or_else(|p| p.into_inner())
 }
 
 impl Core {
+    fn new(model: Model, log: Option<BufWriter<File>>, notices: SyncSender<Notice>) -> Self {
+        Self { model, log, notices, controller: None, refused_writes: 0, connections: 0 }
+    }
+
+    /// Logs `notice` and hands it to the notices' reader if there is room.
+    fn notify(&mut self, notice: Notice) {
+        if self.log.is_some() {
+            let mut line = json!(notice);
+            line["t_s"] = json!(self.model.time_s());
+            self.log(line);
+        }
+        // A full queue or a reader gone: the log alone keeps it.
+        let _ = self.notices.try_send(notice);
+    }
+
+    fn state(&self) -> RigState {
+        RigState {
+            controller: self.controller.as_ref().map(|c| c.address),
+            refused_writes: self.refused_writes,
+            connections: self.connections,
+            ..self.model.state()
+        }
+    }
+
     fn log(&mut self, line: serde_json::Value) {
         if let Some(out) = &mut self.log {
             // A log that cannot be written is dropped rather than stopping the device.
@@ -116,6 +162,7 @@ impl Core {
 pub struct Rig {
     address: SocketAddr,
     core: Arc<Mutex<Core>>,
+    notices: Mutex<Option<Receiver<Notice>>>,
     running: Arc<AtomicBool>,
     stop_server: Option<tokio::sync::oneshot::Sender<()>>,
     threads: Vec<JoinHandle<()>>,
@@ -135,7 +182,8 @@ impl Rig {
         let address =
             listener.local_addr().map_err(|source| ControlError::Bind { address: bind.to_string(), source })?;
         let faults = config.faults.clone();
-        let mut core = Core { model: Model::new(robot, config), log };
+        let (notices_tx, notices) = sync_channel(NOTICES_QUEUED);
+        let mut core = Core::new(Model::new(robot, config), log, notices_tx);
         core.log(json!({ "t_s": 0.0, "event": "start", "address": address.to_string(), "faults": faults }));
         let core = Arc::new(Mutex::new(core));
         let running = Arc::new(AtomicBool::new(true));
@@ -144,7 +192,7 @@ impl Rig {
             let core = core.clone();
             std::thread::Builder::new()
                 .name("trajeto-rig-server".into())
-                .spawn(move || serve(listener, core, stopped))
+                .spawn(move || server::serve(listener, core, stopped))
                 .map_err(ControlError::Thread)?
         };
         let clock = {
@@ -154,7 +202,8 @@ impl Rig {
                 .spawn(move || tick(core, running))
                 .map_err(ControlError::Thread)?
         };
-        Ok(Rig { address, core, running, stop_server: Some(stop_server), threads: vec![server, clock] })
+        let notices = Mutex::new(Some(notices));
+        Ok(Rig { address, core, notices, running, stop_server: Some(stop_server), threads: vec![server, clock] })
     }
 
     /// The address the rig listens on.
@@ -163,12 +212,18 @@ impl Rig {
     }
 
     fn core(&self) -> MutexGuard<'_, Core> {
-        self.core.lock().unwrap_or_else(|p| p.into_inner())
+        lock(&self.core)
     }
 
-    /// The cell's true state.
+    /// The cell's true state, and who controls its outputs.
     pub fn state(&self) -> RigState {
-        self.core().model.state()
+        self.core().state()
+    }
+
+    /// The server's notices from the start on (at most [`NOTICES_QUEUED`] unread), for the
+    /// first caller; `None` after.
+    pub fn take_notices(&self) -> Option<Receiver<Notice>> {
+        self.notices.lock().unwrap_or_else(|p| p.into_inner()).take()
     }
 
     /// Moves the master arm towards `target_deg` at a hand's speed.
@@ -223,7 +278,7 @@ fn tick(core: Arc<Mutex<Core>>, running: Arc<AtomicBool>) {
         let now = Instant::now();
         let mut left_s = now.duration_since(last).as_secs_f64().min(MAX_TICK_S);
         last = now;
-        let mut core = core.lock().unwrap_or_else(|p| p.into_inner());
+        let mut core = lock(&core);
         while left_s > 0.0 {
             let dt_s = left_s.min(0.002);
             left_s -= dt_s;
@@ -232,6 +287,7 @@ fn tick(core: Arc<Mutex<Core>>, running: Arc<AtomicBool>) {
                 let state = core.model.state();
                 core.log(json!({ "t_s": t_s, "event": happening, "slave_deg": state.slave_deg, "coils": state.coils }));
             }
+            core.check_watchdog();
         }
         if now.duration_since(flushed) >= FLUSH_EVERY {
             flushed = now;
@@ -240,32 +296,4 @@ fn tick(core: Arc<Mutex<Core>>, running: Arc<AtomicBool>) {
             }
         }
     }
-}
-
-/// The Modbus server, until told to stop.
-fn serve(listener: std::net::TcpListener, core: Arc<Mutex<Core>>, stopped: tokio::sync::oneshot::Receiver<()>) {
-    let Ok(runtime) = tokio::runtime::Builder::new_current_thread().enable_all().build() else {
-        return;
-    };
-    runtime.block_on(async move {
-        let Ok(listener) = tokio::net::TcpListener::from_std(listener) else {
-            return;
-        };
-        let server = Server::new(listener);
-        let on_connected = |stream: tokio::net::TcpStream, _peer: SocketAddr| {
-            let core = core.clone();
-            async move {
-                if core.lock().unwrap_or_else(|p| p.into_inner()).model.link_down() {
-                    return Ok(None);
-                }
-                stream.set_nodelay(true)?;
-                Ok(Some((service::RigService { core }, stream)))
-            }
-        };
-        let _ = server
-            .serve_until(&on_connected, |_error| {}, async move {
-                let _ = stopped.await;
-            })
-            .await;
-    });
 }

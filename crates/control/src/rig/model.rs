@@ -3,6 +3,8 @@
 //! loopback relay of the self-test. It steps on the rig's own clock; the Modbus service samples
 //! and drives it between steps.
 
+use std::net::SocketAddr;
+
 use serde::Serialize;
 use trajeto_kin::{DOF, Robot};
 
@@ -36,15 +38,20 @@ pub struct RigState {
     pub link_dropped: bool,
     /// The master's pressure-cut switch is pressed.
     pub master_cut: bool,
-    /// Requests answered so far.
+    /// Requests that reached the device so far.
     pub requests: u64,
+    /// The connection that controls the outputs (its peer's address), if one does.
+    pub controller: Option<SocketAddr>,
+    /// Output writes refused (exception 6) because another master controlled the outputs.
+    pub refused_writes: u64,
+    /// Connections open now.
+    pub connections: usize,
 }
 
 /// Something the rig did by itself, for its log.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Happening {
-    WatchdogTripped,
     LinkDropped,
 }
 
@@ -69,10 +76,11 @@ pub struct Model {
     master_cut: bool,
     holding: [u16; ANALOG_OUTPUTS],
     coils: u16,
-    /// The joint whose potentiometer is stuck, and the angle it reads.
+    /// The joint whose potentiometer is stuck, and the angle it reads (once it stuck).
     stuck: Option<(usize, f64)>,
     rng: u64,
-    last_request_s: f64,
+    /// When the controller last wrote the outputs.
+    last_feed_s: f64,
     watchdog_tripped: bool,
     link_dropped: bool,
     requests: u64,
@@ -83,10 +91,6 @@ impl Model {
     pub fn new(robot: &Robot, config: RigConfig) -> Self {
         let joints = robot.joints();
         let start = config.start_deg;
-        let stuck = config.faults.iter().find_map(|f| match f {
-            Fault::StuckPot { joint } => Some((joint - 1, start[joint - 1])),
-            _ => None,
-        });
         let idle = config.pots.rotation_rate.volts(0.0);
         let mut holding = [0; ANALOG_OUTPUTS];
         holding[ao::ROTATION_RATE] = DA_RANGES[ao::ROTATION_RATE].count(idle);
@@ -107,9 +111,9 @@ impl Model {
             master_cut: false,
             holding,
             coils: 0,
-            stuck,
+            stuck: None,
             rng: config.seed | 1,
-            last_request_s: 0.0,
+            last_feed_s: 0.0,
             watchdog_tripped: false,
             link_dropped: false,
             requests: 0,
@@ -146,7 +150,8 @@ impl Model {
         DA_RANGES[channel].volts(self.holding[channel])
     }
 
-    /// Advances the cell by `dt_s` (at most a few milliseconds at a time).
+    /// Advances the cell by `dt_s` (at most a few milliseconds at a time). The watchdog is
+    /// [`Model::trip_watchdog`]'s.
     pub fn step(&mut self, dt_s: f64) -> Option<Happening> {
         self.time_s += dt_s;
         let mut happening = None;
@@ -160,16 +165,21 @@ impl Model {
             self.link_dropped = true;
             happening = Some(Happening::LinkDropped);
         }
-        let silent_s = self.time_s - self.last_request_s;
-        if !self.watchdog_tripped && self.coils != 0 && silent_s * 1e3 > self.config.watchdog_ms as f64 {
-            // As a real I/O module does: no request for the watchdog time, every output off.
-            self.coils = 0;
-            self.watchdog_tripped = true;
-            happening = Some(Happening::WatchdogTripped);
-        }
+        self.stick_pots();
         self.move_master(dt_s);
         self.move_slave(dt_s);
         happening
+    }
+
+    /// A potentiometer whose time to stick has come sticks where its joint is.
+    fn stick_pots(&mut self) {
+        if self.stuck.is_some() {
+            return;
+        }
+        self.stuck = self.config.faults.iter().find_map(|f| match *f {
+            Fault::StuckPot { joint, from_s } if self.time_s >= from_s => Some((joint - 1, self.slave_deg[joint - 1])),
+            _ => None,
+        });
     }
 
     fn move_master(&mut self, dt_s: f64) {
@@ -226,11 +236,31 @@ impl Model {
         }
     }
 
-    /// A request reached the device: feeds the watchdog.
-    pub fn note_request(&mut self) {
-        self.last_request_s = self.time_s;
-        self.watchdog_tripped = false;
+    /// A request reached the device.
+    pub fn count_request(&mut self) {
         self.requests += 1;
+    }
+
+    /// The controller wrote the outputs: feeds the watchdog.
+    pub fn feed_watchdog(&mut self) {
+        self.last_feed_s = self.time_s;
+        self.watchdog_tripped = false;
+    }
+
+    /// No output write for the watchdog time.
+    pub fn watchdog_expired(&self) -> bool {
+        (self.time_s - self.last_feed_s) * 1e3 > self.config.watchdog_ms as f64
+    }
+
+    /// As a real I/O module does: no output write for the watchdog time, every output off.
+    /// True when it trips now.
+    pub fn trip_watchdog(&mut self) -> bool {
+        if self.watchdog_tripped || self.coils == 0 || !self.watchdog_expired() {
+            return false;
+        }
+        self.coils = 0;
+        self.watchdog_tripped = true;
+        true
     }
 
     /// The A/D channels and digital inputs as the board converts them now.
@@ -278,8 +308,10 @@ impl Model {
         let mut noise = self.config.noise_lsb;
         for fault in &self.config.faults {
             match *fault {
-                Fault::BrokenChannel { channel: c } if c == channel => return 0,
-                Fault::NoisyChannel { channel: c } if c == channel => noise = super::fault::NOISY_LSB,
+                Fault::BrokenChannel { channel: c, from_s } if c == channel && self.time_s >= from_s => return 0,
+                Fault::NoisyChannel { channel: c, from_s } if c == channel && self.time_s >= from_s => {
+                    noise = super::fault::NOISY_LSB
+                }
                 _ => {}
             }
         }
@@ -361,6 +393,9 @@ impl Model {
             link_dropped: self.link_dropped,
             master_cut: self.master_cut,
             requests: self.requests,
+            controller: None,
+            refused_writes: 0,
+            connections: 0,
         }
     }
 }
@@ -381,7 +416,7 @@ mod tests {
 
     fn run(m: &mut Model, seconds: f64) {
         for _ in 0..(seconds * 1000.0) as usize {
-            m.note_request();
+            m.feed_watchdog();
             m.step(0.001);
         }
     }
@@ -421,12 +456,9 @@ mod tests {
     fn the_watchdog_drops_every_coil_and_the_slave_stays() {
         let mut m = model();
         m.set_coils(!(1 << coil::LOOPBACK));
-        m.note_request();
-        let mut happened = None;
-        for _ in 0..600 {
-            happened = happened.or(m.step(0.001));
-        }
-        assert_eq!(happened, Some(Happening::WatchdogTripped));
+        m.feed_watchdog();
+        let tripped_ms: Vec<usize> = (1..=600).filter(|_| m.step(0.001).is_none() && m.trip_watchdog()).collect();
+        assert!(matches!(tripped_ms[..], [500 | 501]), "once, at the 500 ms: {tripped_ms:?}");
         assert_eq!(m.state().coils, 0);
         assert!(!m.state().pressurised);
     }
