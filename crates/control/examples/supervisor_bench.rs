@@ -163,7 +163,7 @@ fn faults(n: usize) -> Result<(), Error> {
         bench.supervisor.wait_until(Duration::from_secs(2), |s| s.status == ModeStatus::Keyboard).ok_or("no mode")?;
         bench.hold(0.2)?;
         let pressed = Instant::now();
-        bench.supervisor.emergency_stop(&bench.operator)?;
+        bench.supervisor.emergency_stop(Some(&bench.operator));
         bench.supervisor.wait_until(Duration::from_secs(2), |s| s.stop.is_some()).ok_or("no stop")?;
         to_command.push(pressed.elapsed().as_secs_f64() * 1e3);
         while bench.rig.state().coils != 0 {

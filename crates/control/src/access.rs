@@ -68,7 +68,24 @@ struct Operator {
 #[derive(Debug, Default)]
 struct Books {
     operators: Vec<Operator>,
+    /// The number the next operator gets (ids are never reused).
+    last_id: OperatorId,
     lock: Option<LockToken>,
+}
+
+impl Books {
+    fn find(&self, token: &OperatorToken) -> Option<&Operator> {
+        self.operators.iter().find(|o| same(&o.token.0, &token.0))
+    }
+
+    /// The holder of `lock`, if its heartbeat is alive.
+    fn holder_of(&self, lock: &LockToken, word: &LockWord) -> Result<OperatorId, ControlError> {
+        let holds = self.lock.as_ref().is_some_and(|l| same(&l.0, &lock.0));
+        match word.live_holder() {
+            Some(id) if holds => Ok(id),
+            _ => Err(ControlError::NotHolder),
+        }
+    }
 }
 
 /// The lock as the control loop reads it: atomics, so a cycle never waits on a mutex.
@@ -137,33 +154,47 @@ impl AccessControl {
         self.books.lock().unwrap_or_else(|p| p.into_inner())
     }
 
-    /// Registers an operator (names are unique) and returns their token.
+    /// Registers an operator (names are unique among the registered) and returns their token.
     pub fn add_operator(&self, name: &str) -> Result<OperatorToken, ControlError> {
         let mut books = self.books();
         if name.trim().is_empty() || books.operators.iter().any(|o| o.name == name) {
             return Err(ControlError::OperatorName { name: name.to_string() });
         }
         let token = OperatorToken(random_hex()?);
-        let id = books.operators.len() as u64 + 1;
+        books.last_id += 1;
+        let id = books.last_id;
         books.operators.push(Operator { id, name: name.to_string(), token: token.clone() });
         Ok(token)
     }
 
+    /// Forgets an operator (their page went away). A lock they held is released with them: the
+    /// loop then stops an arm the computer drives, as when a heartbeat lapses.
+    pub fn remove_operator(&self, token: &OperatorToken) -> Result<(), ControlError> {
+        let mut books = self.books();
+        let id = books.find(token).map(|o| o.id).ok_or(ControlError::NotAuthenticated)?;
+        books.operators.retain(|o| o.id != id);
+        if self.word.holder.load(Ordering::Acquire) == id {
+            books.lock = None;
+            self.word.holder.store(0, Ordering::Release);
+        }
+        Ok(())
+    }
+
+    /// Operators registered now.
+    pub fn operators(&self) -> usize {
+        self.books().operators.len()
+    }
+
     /// The operator a token names.
     pub fn authenticate(&self, token: &OperatorToken) -> Result<OperatorId, ControlError> {
-        self.books()
-            .operators
-            .iter()
-            .find(|o| same(&o.token.0, &token.0))
-            .map(|o| o.id)
-            .ok_or(ControlError::NotAuthenticated)
+        self.books().find(token).map(|o| o.id).ok_or(ControlError::NotAuthenticated)
     }
 
     /// Takes the control lock: free, lapsed (no heartbeat within the timeout) or already this
     /// operator's. The heartbeat starts now.
     pub fn acquire(&self, token: &OperatorToken) -> Result<LockToken, ControlError> {
-        let id = self.authenticate(token)?;
         let mut books = self.books();
+        let id = books.find(token).map(|o| o.id).ok_or(ControlError::NotAuthenticated)?;
         if let Some(holder) = self.word.live_holder()
             && holder != id
         {
@@ -179,25 +210,34 @@ impl AccessControl {
 
     /// The holder of `lock`, if its heartbeat is alive.
     pub fn check(&self, lock: &LockToken) -> Result<OperatorId, ControlError> {
+        self.books().holder_of(lock, &self.word)
+    }
+
+    /// Runs `then` while `lock` is held and nobody can take it: the check and what depends on
+    /// it are one step (a command cannot act on a lock that lapsed and was taken meanwhile).
+    pub(crate) fn while_holding<T>(
+        &self,
+        lock: &LockToken,
+        then: impl FnOnce(OperatorId) -> Result<T, ControlError>,
+    ) -> Result<T, ControlError> {
         let books = self.books();
-        let holds = books.lock.as_ref().is_some_and(|l| same(&l.0, &lock.0));
-        match self.word.live_holder() {
-            Some(id) if holds => Ok(id),
-            _ => Err(ControlError::NotHolder),
-        }
+        let id = books.holder_of(lock, &self.word)?;
+        then(id)
     }
 
     /// The holder is still there.
     pub fn heartbeat(&self, lock: &LockToken) -> Result<(), ControlError> {
-        self.check(lock)?;
+        let books = self.books();
+        books.holder_of(lock, &self.word)?;
         self.word.last_beat_ns.store(self.word.now_ns(), Ordering::Release);
         Ok(())
     }
 
     /// Gives the lock up; the loop then stops an arm the computer drives.
     pub fn release(&self, lock: &LockToken) -> Result<(), ControlError> {
-        self.check(lock)?;
-        self.books().lock = None;
+        let mut books = self.books();
+        books.holder_of(lock, &self.word)?;
+        books.lock = None;
         self.word.holder.store(0, Ordering::Release);
         Ok(())
     }

@@ -51,7 +51,7 @@ impl Alone {
         let operator = access.add_operator("command line")?;
         let lock = access.acquire(&operator)?;
         let supervisor = Supervisor::start(connection.project, Box::new(board), connection.config, access)?;
-        supervisor.wait_snapshot(0, Duration::from_secs(5)).ok_or(ControlError::NotRunning)?;
+        supervisor.wait_ready(Duration::from_secs(5)).ok_or(ControlError::NotRunning)?;
         Ok(Self { supervisor, lock })
     }
 

@@ -23,6 +23,9 @@ use crate::safety::{Approved, CycleFacts, Measured, SafetyConfig, SafetyLayer};
 use crate::selftest::SelfTest;
 use crate::state::{EstopSource, Event, GripperAction, Jog, Mode, RunEnd, Snapshot, StopReason, TimedEvent, Velocity};
 
+/// The master arm's A/D channels, as bits.
+const MASTER_CHANNELS: u16 = 0xff00;
+
 /// Commands taken per cycle at most, so a flood cannot stretch a cycle.
 const COMMANDS_PER_CYCLE: usize = 8;
 
@@ -183,9 +186,13 @@ impl Controller {
     /// Carries out one command, with `measured` the freshest plausible sample.
     fn apply(&mut self, command: LoopCommand, measured: Option<Measured>, time_s: f64) {
         let stopped = self.safety.stop();
+        let checked = self.safety.channels_checked();
         let needs_arm = |name: &'static str| -> Result<Measured, (&'static str, &'static str)> {
             if stopped.is_some() {
                 return Err((name, "the arm is stopped: acknowledge (or reset the emergency stop) first"));
+            }
+            if !checked {
+                return Err((name, "the arm's sensors are still being checked, or one reads badly"));
             }
             measured.ok_or((name, "there is no good sample of the arm yet"))
         };
@@ -198,13 +205,19 @@ impl Controller {
                     Ok(m) => m,
                     Err((c, r)) => return self.refuse(c, r, time_s),
                 };
+                let gripper_percent = self.safety.gripper_hold(&m);
                 let next = match mode {
-                    Mode::MasterSlave => Active::MasterSlave { aligned: false, hold_deg: m.slave_deg },
-                    Mode::Keyboard => Active::Keyboard(Keyboard::new(&m)),
-                    Mode::SpaceMouse => Active::SpaceMouse(SpaceMouse::new(&m)),
-                    Mode::Animation => {
-                        Active::Animation { hold_deg: m.slave_deg, gripper: crate::modes::Gripper::holding(&m) }
+                    Mode::MasterSlave if self.safety.faulty_channels() & MASTER_CHANNELS != 0 => {
+                        let reason = "a master channel reads badly (the snapshot's faulty channels name it)";
+                        return self.refuse("set mode", reason, time_s);
                     }
+                    Mode::MasterSlave => Active::MasterSlave { aligned: false, hold_deg: m.slave_deg, gripper_percent },
+                    Mode::Keyboard => Active::Keyboard(Keyboard::new(&m, gripper_percent)),
+                    Mode::SpaceMouse => Active::SpaceMouse(SpaceMouse::new(gripper_percent)),
+                    Mode::Animation => Active::Animation {
+                        hold_deg: m.slave_deg,
+                        gripper: crate::modes::Gripper::holding(gripper_percent),
+                    },
                     Mode::Idle | Mode::Automatic | Mode::SelfTest => {
                         return self.refuse("set mode", "automatic and self-test have commands of their own", time_s);
                     }
@@ -217,7 +230,8 @@ impl Controller {
                     Err((c, r)) => return self.refuse(c, r, time_s),
                 };
                 let mut automatic = run;
-                if automatic.begin(&m, self.modes.start_tolerance_deg) {
+                let gripper_percent = self.safety.gripper_hold(&m);
+                if automatic.begin(&m, self.modes.start_tolerance_deg, gripper_percent) {
                     self.switch(Active::Automatic(automatic), time_s);
                 } else {
                     self.refuse("run", "the arm moved since the run was prepared", time_s);
@@ -285,14 +299,30 @@ impl Controller {
         let read = self.board.read(&mut self.inputs);
         let read_done = Instant::now();
         let read_us = read_done.duration_since(start).as_secs_f64() * 1e6;
-        let measured = read.is_ok().then(|| Measured::new(&self.inputs, self.safety.calibration()));
+        let facts = CycleFacts {
+            time_s,
+            read_ms: read_us / 1e3,
+            mode: self.active.mode(),
+            heartbeat_lapsed_ms: self.lock.live_holder().is_none().then(|| self.lock.heartbeat_age_ms()),
+        };
+        // The sample is judged before anything uses it: a command acts on checked readings.
+        let inspection = self.safety.inspect(read.as_ref().map(|()| &self.inputs).map_err(|f| *f), &facts);
+        let measured = inspection.measured;
+        if let Some(reason) = inspection.stop {
+            self.stop(reason, time_s);
+        } else {
+            self.last_good = measured;
+        }
+        if let Some((channel, fault)) = inspection.notice {
+            self.emit(Event::ChannelFault { channel, fault }, time_s);
+        }
 
         if self.estop.swap(false, Ordering::AcqRel) {
             self.stop(StopReason::EmergencyStop { from: EstopSource::Operator }, time_s);
         }
         for _ in 0..COMMANDS_PER_CYCLE {
             match self.commands.try_recv() {
-                Ok(command) => self.apply(command, measured.or(self.last_good), time_s),
+                Ok(command) => self.apply(command, self.last_good, time_s),
                 Err(TryRecvError::Empty) => break,
                 Err(TryRecvError::Disconnected) => {
                     // The supervisor is gone: nobody can command or watch the arm.
@@ -302,28 +332,11 @@ impl Controller {
             }
         }
 
-        let facts = CycleFacts {
-            time_s,
-            dt_s,
-            read_ms: read_us / 1e3,
-            mode: self.active.mode(),
-            heartbeat_lapsed_ms: self.lock.live_holder().is_none().then(|| self.lock.heartbeat_age_ms()),
-        };
-        let sample = match (&read, &measured) {
-            (Ok(()), Some(m)) => Ok(m),
-            (Err(fault), _) => Err(*fault),
-            (Ok(()), None) => Err(crate::io::LinkFault::Malformed),
-        };
-        if let Some(reason) = self.safety.check_sample(sample, &facts) {
-            self.stop(reason, time_s);
-        } else {
-            self.last_good = measured;
-        }
-
         let from_deg = self.safety.computer_reference();
         let approved =
             if !self.running { self.safety.parked_outputs() } else { self.approve(measured.as_ref(), dt_s, time_s) };
         let write = self.board.write(approved.outputs());
+        self.safety.wrote(approved.outputs());
         let write_us = Instant::now().duration_since(read_done).as_secs_f64() * 1e6;
         if let Err(fault) = write {
             self.stop(StopReason::LinkLost { fault }, time_s);
@@ -335,7 +348,7 @@ impl Controller {
             read_us,
             write_us,
             read_fault: read.err(),
-            measured: measured.unwrap_or_default(),
+            measured,
             approved: &approved,
             from_deg,
         });
@@ -356,6 +369,7 @@ impl Controller {
             measured: m,
             inputs: &self.inputs,
             from_deg: self.safety.computer_reference().unwrap_or(m.slave_deg),
+            settled: self.safety.settled(),
             dt_s,
             time_s,
         };
@@ -382,7 +396,7 @@ impl Controller {
     }
 
     fn snapshot(&self, p: SnapshotParts) -> Snapshot {
-        let m = &p.measured;
+        let m = &p.measured.unwrap_or_default();
         let out: &OutputImage = p.approved.outputs();
         let tcp = self.robot.tcp_pose(&m.slave_deg.map(f64::to_radians)).to_array();
         let tracking = p.from_deg.map_or([0.0; DOF], |r| std::array::from_fn(|i| r[i] - m.slave_deg[i]));
@@ -409,6 +423,8 @@ impl Controller {
             status: self.active.status(),
             lock_holder: self.lock.live_holder(),
             stop: self.safety.stop(),
+            faulty_channels: self.safety.faulty_channels(),
+            sensors_checked: self.safety.channels_checked(),
             dropped_records: self.dropped_records,
             dropped_events: self.dropped_events,
         }
@@ -422,7 +438,7 @@ struct SnapshotParts<'a> {
     read_us: f64,
     write_us: f64,
     read_fault: Option<crate::io::LinkFault>,
-    measured: Measured,
+    measured: Option<Measured>,
     approved: &'a Approved,
     from_deg: Option<[f64; DOF]>,
 }

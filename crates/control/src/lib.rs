@@ -17,6 +17,7 @@ pub mod access;
 pub mod baseid;
 mod batch;
 pub mod calibration;
+mod channels;
 mod controller;
 mod error;
 pub mod io;

@@ -2,8 +2,9 @@
 //! alone can make the [`Approved`] outputs the controller writes — the type has no other
 //! constructor, so no mode can bypass it.
 //!
-//! It checks every sample (the link, the sample's age, the master's pressure-cut switch, the
-//! potentiometers' plausibility, the joints against their limits, the following error, the lock
+//! It checks every sample (the link, the sample's age, the master's pressure-cut switch, every
+//! A/D channel's plausibility and whether the slave's follow their servos' commands
+//! ([`crate::channels`]), the joints against their limits, the following error, the lock
 //! holder's heartbeat) and every demand (joint limits, joint and Cartesian speeds, a collision
 //! guard that predicts the next step), and turns any failure into a stop:
 //! - a **protective stop** cuts the hydraulic pressure and holds the references where the arm
@@ -15,9 +16,10 @@ use trajeto_kin::{DOF, JointVector, Robot};
 use trajeto_scene::{Checker, CollisionTest, Engine, PosedBody};
 
 use crate::calibration::Calibration;
-use crate::io::map::{DA_RANGES, ai, ao, coil, di};
+use crate::channels::{ChannelMonitor, Demand, Follow};
+use crate::io::map::{AD_RANGE, DA_RANGES, ai, ao, coil, di};
 use crate::io::{ANALOG_INPUTS, InputImage, LinkFault, OutputImage, bit};
-use crate::state::{EstopSource, Mode, StopEvent, StopReason};
+use crate::state::{AdChannel, ChannelFault, EstopSource, Label, Mode, StopEvent, StopReason};
 
 /// The safety layer's limits.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -45,6 +47,29 @@ pub struct SafetyConfig {
     /// A read that took longer than this gives a stale sample, ms. Default 120 (a read is two
     /// requests, each within the board's 50 ms timeout).
     pub max_sample_age_ms: f64,
+    /// A channel whose readings scatter about a constant-speed prediction by more than this
+    /// (root mean square) is noisy, A/D counts. Default 12 (the converter's own noise is about
+    /// 1.5).
+    pub pot_noise_lsb: f64,
+    /// The servo model of the follow check (see `channels::Follow`): the MSC's proportional
+    /// gain, joint speed per degree of error, 1/s. Default 15.
+    pub servo_gain_per_s: f64,
+    /// The servo valves' first-order lag, s. Default 0.03.
+    pub valve_lag_s: f64,
+    /// The gripper's top speed, %/s. Default 60.
+    pub gripper_speed_percent_s: f64,
+    /// The gripper rotation's top speed, deg/s. Default 90.
+    pub rotation_speed_deg_s: f64,
+    /// The follow check looks at motions the model predicts of at least this, deg (the gripper:
+    /// five times this, in %). Default 0.6.
+    pub follow_min_motion_deg: f64,
+    /// A reading that moves less than this share of what the model predicts (or against it)
+    /// does not follow its command. Default 0.3 (a servo three times slower than its model
+    /// still passes).
+    pub follow_ratio: f64,
+    /// After the pressure comes on, the modes hold the arm still this long while the follow
+    /// check learns what the calibration leaves between reference and reading, s. Default 0.3.
+    pub settle_s: f64,
 }
 
 impl Default for SafetyConfig {
@@ -59,13 +84,21 @@ impl Default for SafetyConfig {
             pot_range_margin_deg: 10.0,
             pot_jump_deg: 5.0,
             max_sample_age_ms: 120.0,
+            pot_noise_lsb: 12.0,
+            servo_gain_per_s: 15.0,
+            valve_lag_s: 0.03,
+            gripper_speed_percent_s: 60.0,
+            rotation_speed_deg_s: 90.0,
+            follow_min_motion_deg: 0.6,
+            follow_ratio: 0.3,
+            settle_s: 0.3,
         }
     }
 }
 
 impl SafetyConfig {
     pub fn validate(&self) -> Result<(), crate::ControlError> {
-        let checks: [(&'static str, f64, f64, f64); 9] = [
+        let checks: [(&'static str, f64, f64, f64); 17] = [
             ("the speed fraction", self.speed_fraction, 0.0, 1.0),
             ("the top TCP speed", self.max_tcp_speed_mm_s, 0.0, 5000.0),
             ("the limit margin", self.limit_margin_deg, 0.0, 30.0),
@@ -75,6 +108,14 @@ impl SafetyConfig {
             ("the potentiometer range margin", self.pot_range_margin_deg, 0.0, 90.0),
             ("the potentiometer jump", self.pot_jump_deg, 0.0, 90.0),
             ("the sample age", self.max_sample_age_ms, 0.0, 10_000.0),
+            ("the potentiometer noise", self.pot_noise_lsb, 0.0, 4096.0),
+            ("the servo gain", self.servo_gain_per_s, 0.0, 1000.0),
+            ("the valve lag", self.valve_lag_s, 0.0, 1.0),
+            ("the gripper speed", self.gripper_speed_percent_s, 0.0, 1000.0),
+            ("the rotation speed", self.rotation_speed_deg_s, 0.0, 1000.0),
+            ("the follow check's least motion", self.follow_min_motion_deg, 0.0, 30.0),
+            ("the follow ratio", self.follow_ratio, 0.0, 1.0),
+            ("the settling time", self.settle_s, 0.0, 10.0),
         ];
         for (what, value, lo, hi) in checks {
             if !(value > lo && value <= hi) {
@@ -99,8 +140,8 @@ pub(crate) struct Measured {
 }
 
 impl Measured {
-    pub fn new(inputs: &InputImage, calibration: &Calibration) -> Self {
-        let volts = inputs.analog_counts.map(|c| crate::io::map::AD_RANGE.volts(c));
+    /// The readings of `volts` through `calibration`, with the digital lines `digital`.
+    pub fn new(volts: [f64; ANALOG_INPUTS], digital: u16, calibration: &Calibration) -> Self {
         Self {
             slave_deg: std::array::from_fn(|i| calibration.joints[i].slave.value(volts[ai::SLAVE_JOINTS[i]])),
             master_deg: std::array::from_fn(|i| calibration.joints[i].master.value(volts[ai::MASTER_JOINTS[i]])),
@@ -109,8 +150,13 @@ impl Measured {
             rotation_deg: calibration.rotation.value(volts[ai::SLAVE_ROTATION]),
             master_rate_deg_s: calibration.rotation_rate.value(volts[ai::MASTER_ROTATION]),
             volts,
-            digital: inputs.digital,
+            digital,
         }
+    }
+
+    /// The readings of a raw sample, unchecked.
+    pub fn raw(inputs: &InputImage, calibration: &Calibration) -> Self {
+        Self::new(inputs.analog_counts.map(|c| AD_RANGE.volts(c)), inputs.digital, calibration)
     }
 }
 
@@ -149,13 +195,31 @@ impl Approved {
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct CycleFacts {
     pub time_s: f64,
-    /// Since the previous cycle, s.
-    pub dt_s: f64,
     /// How long the read took, ms.
     pub read_ms: f64,
     pub mode: Mode,
     /// The lock holder's heartbeat age, ms, if the heartbeat lapsed.
     pub heartbeat_lapsed_ms: Option<f64>,
+}
+
+/// The slave's channels the follow check watches: its joints, then the gripper and its
+/// rotation (A/D channels 0–7).
+const FOLLOWED: usize = DOF + 2;
+/// The slave arm's A/D channels, as bits.
+const SLAVE_CHANNELS: u16 = 0x00ff;
+/// The gripper's follow check looks at motions this many times the joints' least, in %.
+const GRIPPER_MOTION_SCALE: f64 = 5.0;
+
+/// A cycle's sample as the safety layer judged it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Inspection {
+    /// The readings the cycle goes on with (a held-back reading replaced by its last good
+    /// one); `None` when the read failed.
+    pub measured: Option<Measured>,
+    /// Why the arm must stop, if it must.
+    pub stop: Option<StopReason>,
+    /// A master channel that went bad while the master does not drive: the operator is told.
+    pub notice: Option<(AdChannel, ChannelFault)>,
 }
 
 /// The safety layer's state.
@@ -167,9 +231,14 @@ pub(crate) struct SafetyLayer {
     checker: Checker,
     body: PosedBody,
     tests: Vec<CollisionTest>,
-    /// Plausible volts of each slave and master joint potentiometer: `[lo, hi]`.
-    slave_windows: [[f64; 2]; DOF],
-    master_windows: [[f64; 2]; DOF],
+    channels: ChannelMonitor,
+    follow: [Follow; FOLLOWED],
+    /// What each followed channel's servo was told by the last write.
+    demand: [Demand; FOLLOWED],
+    /// The followed channels' readings of the last good sample, and its time.
+    followed: Option<([f64; FOLLOWED], f64)>,
+    /// Master channels already reported as bad.
+    reported: u16,
     /// The last plausible sample and its time.
     previous: Option<(Measured, f64)>,
     /// The last references sent while the computer drove.
@@ -177,15 +246,22 @@ pub(crate) struct SafetyLayer {
     /// While the master drives: where the slave can be by now, following the master at its
     /// top speeds (the MSC saturates when the master moves faster).
     master_model: Option<[f64; DOF]>,
+    /// The gripper's reference: latched once from a checked reading when the computer takes
+    /// over, then changed by instructions only — never driven toward a reading.
+    gripper_reference: Option<f64>,
     stop: Option<StopEvent>,
     /// Where the references stay during a stop.
     held_deg: [f64; DOF],
     held_gripper: f64,
 }
 
-fn window(line: &crate::calibration::Line, lo_deg: f64, hi_deg: f64) -> [f64; 2] {
-    let (a, b) = (line.volts(lo_deg), line.volts(hi_deg));
-    [a.min(b), a.max(b)]
+fn follows(robot: &Robot, config: &SafetyConfig) -> [Follow; FOLLOWED] {
+    let (gain, motion) = (config.servo_gain_per_s, config.follow_min_motion_deg);
+    std::array::from_fn(|c| match c {
+        c if c < DOF => Follow::new(gain, robot.joints()[c].max_speed_rad_s.to_degrees(), motion),
+        ai::SLAVE_GRIPPER => Follow::new(gain, config.gripper_speed_percent_s, GRIPPER_MOTION_SCALE * motion),
+        _ => Follow::new(gain, config.rotation_speed_deg_s, GRIPPER_MOTION_SCALE * motion),
+    })
 }
 
 impl SafetyLayer {
@@ -193,44 +269,40 @@ impl SafetyLayer {
     /// automatic tests, `tests`).
     pub fn new(config: SafetyConfig, calibration: Calibration, checker: Checker, tests: Vec<CollisionTest>) -> Self {
         let robot = checker.robot().clone();
-        let mut layer = Self {
+        Self {
+            channels: ChannelMonitor::new(&robot, &calibration, config),
+            follow: follows(&robot, &config),
+            demand: [Demand::None; FOLLOWED],
+            followed: None,
+            reported: 0,
             config,
             robot,
             calibration,
             checker,
             body: PosedBody::new(),
             tests,
-            slave_windows: [[0.0; 2]; DOF],
-            master_windows: [[0.0; 2]; DOF],
             previous: None,
             computer_reference: None,
             master_model: None,
+            gripper_reference: None,
             stop: None,
             held_deg: [0.0; DOF],
             held_gripper: 50.0,
-        };
-        layer.set_calibration(calibration);
-        layer
+        }
     }
 
     pub fn set_calibration(&mut self, calibration: Calibration) {
-        let m = self.config.pot_range_margin_deg;
-        for (i, joint) in self.robot.joints().iter().enumerate() {
-            let (lo, hi) = (joint.min_rad.to_degrees() - m, joint.max_rad.to_degrees() + m);
-            self.slave_windows[i] = window(&calibration.joints[i].slave, lo, hi);
-            self.master_windows[i] = window(&calibration.joints[i].master, lo, hi);
-        }
+        // New lines read the same volts as other angles: no reading to compare against, and
+        // the follow check learns the new lines' offsets again.
+        self.channels = ChannelMonitor::new(&self.robot, &calibration, self.config);
+        self.follow = follows(&self.robot, &self.config);
+        self.followed = None;
         self.calibration = calibration;
-        // New lines read the same volts as other angles: no jump to compare against.
         self.previous = None;
     }
 
     pub fn robot(&self) -> &Robot {
         &self.robot
-    }
-
-    pub fn calibration(&self) -> &Calibration {
-        &self.calibration
     }
 
     pub fn set_config(&mut self, config: SafetyConfig) {
@@ -242,6 +314,29 @@ impl SafetyLayer {
     /// reference starts from.
     pub fn computer_reference(&self) -> Option<[f64; DOF]> {
         self.computer_reference
+    }
+
+    /// Every channel has been read well enough to judge the next reading, and the slave's read
+    /// well: a mode may start (master-slave also needs the master's: see the faulty channels).
+    pub fn channels_checked(&self) -> bool {
+        self.channels.primed() && self.channels.faulty() & SLAVE_CHANNELS == 0
+    }
+
+    /// The channels that read badly now (bit per A/D channel).
+    pub fn faulty_channels(&self) -> u16 {
+        self.channels.faulty()
+    }
+
+    /// The servos settled under pressure: the follow check of every slave channel is armed,
+    /// and the modes may move the arm.
+    pub fn settled(&self) -> bool {
+        self.follow.iter().take(ai::SLAVE_GRIPPER + 1).all(Follow::armed)
+    }
+
+    /// The gripper's reference a mode starts from: the one in force, or (the first time, or
+    /// after the master drove it) the checked reading `m`, latched.
+    pub fn gripper_hold(&mut self, m: &Measured) -> f64 {
+        *self.gripper_reference.get_or_insert(m.gripper_percent.clamp(0.0, 100.0))
     }
 
     pub fn stop(&self) -> Option<StopEvent> {
@@ -257,7 +352,8 @@ impl SafetyLayer {
         }
         if self.stop.is_none() {
             self.held_deg = self.previous.map_or(self.held_deg, |(m, _)| m.slave_deg);
-            self.held_gripper = self.previous.map_or(self.held_gripper, |(m, _)| m.gripper_percent);
+            self.held_gripper =
+                self.gripper_reference.or(self.previous.map(|(m, _)| m.gripper_percent)).unwrap_or(self.held_gripper);
         }
         self.stop = Some(StopEvent { reason, cycle, time_s });
         self.computer_reference = None;
@@ -287,73 +383,80 @@ impl SafetyLayer {
         }
     }
 
-    /// Checks one cycle's sample: `Err` for a failed read. A stop reason when the arm must
-    /// stop.
-    pub fn check_sample(&mut self, sample: Result<&Measured, LinkFault>, facts: &CycleFacts) -> Option<StopReason> {
-        let m = match sample {
-            Err(fault) => return Some(StopReason::LinkLost { fault }),
-            Ok(m) => m,
+    /// Judges one cycle's sample (`Err` for a failed read): every channel's plausibility, the
+    /// servos' follow check, the joints' limits, the following error, the heartbeat.
+    pub fn inspect(&mut self, sample: Result<&InputImage, LinkFault>, facts: &CycleFacts) -> Inspection {
+        let quiet = |measured, stop| Inspection { measured, stop, notice: None };
+        let inputs = match sample {
+            Err(fault) => return quiet(None, Some(StopReason::LinkLost { fault })),
+            Ok(inputs) => inputs,
         };
         if facts.read_ms > self.config.max_sample_age_ms {
-            return Some(StopReason::StaleSample { age_ms: facts.read_ms });
+            return quiet(None, Some(StopReason::StaleSample { age_ms: facts.read_ms }));
         }
-        if facts.mode == Mode::SelfTest || bit(m.digital, di::LOOPBACK_ENGAGED) {
+        if facts.mode == Mode::SelfTest || bit(inputs.digital, di::LOOPBACK_ENGAGED) {
             // The inputs are the loopback's, not the arm's (which the relay disconnects and
-            // depressurises): nothing to judge, and no previous sample to compare the next real
-            // one with.
+            // depressurises): nothing to judge, and no previous reading to compare the next
+            // real one with.
+            self.channels.reset();
+            self.followed = None;
             self.previous = None;
-            return None;
+            return quiet(Some(Measured::raw(inputs, &self.calibration)), None);
         }
+        let raw = inputs.analog_counts.map(|c| AD_RANGE.volts(c));
+        let verdict = self.channels.check(&raw, facts.time_s);
+        let m = Measured::new(verdict.volts, inputs.digital, &self.calibration);
         if bit(m.digital, di::MASTER_PRESSURE_CUT) {
-            return Some(StopReason::EmergencyStop { from: EstopSource::MasterSwitch });
+            return quiet(Some(m), Some(StopReason::EmergencyStop { from: EstopSource::MasterSwitch }));
         }
-        let reason = self.plausibility(m, facts).or_else(|| self.following(m, facts.mode));
-        if reason.is_none() {
-            self.previous = Some((*m, facts.time_s));
+        let master_drives = facts.mode == Mode::MasterSlave;
+        let mut stop = None;
+        let mut notice = None;
+        for (c, fault) in verdict.faults.iter().enumerate() {
+            let (Some(fault), channel) = (*fault, AdChannel(c)) else { continue };
+            if !channel.is_master() || master_drives {
+                stop = stop.or(Some(fault.stop(channel)));
+            } else if self.reported & (1 << c) == 0 && notice.is_none() {
+                notice = Some((channel, fault));
+                self.reported |= 1 << c;
+            }
         }
-        if let Some(age_ms) = facts.heartbeat_lapsed_ms.filter(|_| facts.mode.computer_drives()) {
-            return reason.or(Some(StopReason::HeartbeatLost { age_ms }));
+        // A master channel that reads well again is reported again when it next goes bad.
+        self.reported &= self.channels.faulty();
+        let stop = stop
+            .or_else(|| self.follow_check(&verdict.values, &m, facts))
+            .or_else(|| self.limits(&m))
+            .or_else(|| self.following(&m, facts.mode));
+        if stop.is_none() {
+            self.previous = Some((m, facts.time_s));
         }
-        reason
+        let heartbeat = facts.heartbeat_lapsed_ms.filter(|_| facts.mode.computer_drives());
+        let stop = stop.or(heartbeat.map(|age_ms| StopReason::HeartbeatLost { age_ms }));
+        Inspection { measured: Some(m), stop, notice }
     }
 
-    fn plausibility(&self, m: &Measured, facts: &CycleFacts) -> Option<StopReason> {
-        let master_matters = facts.mode == Mode::MasterSlave;
-        for i in 0..DOF {
-            let checks = [
-                (ai::SLAVE_JOINTS[i], self.slave_windows[i], true),
-                (ai::MASTER_JOINTS[i], self.master_windows[i], master_matters),
-            ];
-            for (channel, [lo, hi], matters) in checks {
-                let volts = m.volts[channel];
-                if matters && !(lo..=hi).contains(&volts) {
-                    return Some(StopReason::PotOutOfRange { channel, volts });
-                }
-            }
-        }
-        if let Some((before, t0)) = &self.previous {
-            let interval_s = (facts.time_s - t0).max(facts.dt_s);
-            for (i, joint) in self.robot.joints().iter().enumerate() {
-                let allowed = 2.0 * joint.max_speed_rad_s.to_degrees() * interval_s + self.config.pot_jump_deg;
-                let pairs = [
-                    (ai::SLAVE_JOINTS[i], m.slave_deg[i] - before.slave_deg[i], true),
-                    (ai::MASTER_JOINTS[i], m.master_deg[i] - before.master_deg[i], master_matters),
-                ];
-                for (channel, jump, matters) in pairs {
-                    if matters && jump.abs() > allowed {
-                        return Some(StopReason::PotJump { channel, jump_deg: jump.abs() });
-                    }
-                }
-            }
-        }
-        for (i, joint) in self.robot.joints().iter().enumerate() {
+    /// The follow check of the slave's channels against what their servos were told.
+    fn follow_check(&mut self, values: &[f64; ANALOG_INPUTS], m: &Measured, facts: &CycleFacts) -> Option<StopReason> {
+        let now: [f64; FOLLOWED] = std::array::from_fn(|c| values[c]);
+        let before = self.followed.replace((now, facts.time_s));
+        let (previous, t0) = before?;
+        let dt_s = (facts.time_s - t0).max(1e-6);
+        let pressure = bit(m.digital, di::PRESSURE_OK);
+        (0..FOLLOWED).find_map(|c| {
+            let demand = if pressure { self.demand[c] } else { Demand::None };
+            self.follow[c]
+                .update(&self.config, demand, previous[c], now[c], facts.time_s, dt_s)
+                .map(|fault| fault.stop(AdChannel(c)))
+        })
+    }
+
+    fn limits(&self, m: &Measured) -> Option<StopReason> {
+        self.robot.joints().iter().enumerate().find_map(|(i, joint)| {
             let q = m.slave_deg[i];
             let margin = self.config.limit_margin_deg;
-            if q < joint.min_rad.to_degrees() - margin || q > joint.max_rad.to_degrees() + margin {
-                return Some(StopReason::JointOutOfLimits { joint: i + 1, value_deg: q });
-            }
-        }
-        None
+            (q < joint.min_rad.to_degrees() - margin || q > joint.max_rad.to_degrees() + margin)
+                .then_some(StopReason::JointOutOfLimits { joint: i + 1, value_deg: q })
+        })
     }
 
     fn following(&self, m: &Measured, mode: Mode) -> Option<StopReason> {
@@ -366,6 +469,25 @@ impl SafetyLayer {
             (error_deg > self.config.following_error_deg)
                 .then_some(StopReason::FollowingError { joint: i + 1, error_deg })
         })
+    }
+
+    /// Notes what the outputs just written tell each followed channel's servo: the D/A
+    /// references as the MSC reads them back (counts through the calibration) while the
+    /// computer drives; nothing without pressure, nor while the master drives — the master-slave
+    /// mode is where the calibration is made, with lines not yet known, so no model of the servo
+    /// holds there; the following error against the master stays in force.
+    pub fn wrote(&mut self, outputs: &OutputImage) {
+        let computer = bit(outputs.digital, coil::HYDRAULIC_PRESSURE)
+            && bit(outputs.digital, coil::KMC_COMPUTER)
+            && !bit(outputs.digital, coil::LOOPBACK);
+        let cal = &self.calibration;
+        let da = |channel: usize| DA_RANGES[channel].volts(outputs.analog_counts[channel]);
+        self.demand = std::array::from_fn(|c| match (computer, c) {
+            (false, _) => Demand::None,
+            (true, c) if c < DOF => Demand::Position(cal.joints[c].master.value(da(ao::JOINT_REFERENCES[c]))),
+            (true, ai::SLAVE_GRIPPER) => Demand::Position(cal.gripper.master.value(da(ao::GRIPPER))),
+            (true, _) => Demand::Rate(cal.rotation_rate.value(da(ao::ROTATION_RATE))),
+        });
     }
 
     /// The outputs of the stop in force (protective: pressure off, references held; emergency:
@@ -391,12 +513,16 @@ impl SafetyLayer {
             Drive::Off => {
                 self.computer_reference = None;
                 self.master_model = None;
-                Ok(self.outputs(m.slave_deg, m.gripper_percent, 0.0, computer))
+                let gripper = self.gripper_reference.unwrap_or(m.gripper_percent);
+                Ok(self.outputs(m.slave_deg, gripper, 0.0, computer))
             }
             Drive::Master => {
                 let velocity = self.previous_velocity(m, dt_s);
                 self.guard(&m.slave_deg, &velocity)?;
                 self.computer_reference = None;
+                // The master moves the gripper: the computer takes its reference over from a
+                // reading when it next drives.
+                self.gripper_reference = None;
                 let model = self.master_model.unwrap_or(m.slave_deg);
                 self.master_model = Some(self.limited(&model, &m.master_deg, dt_s));
                 // The references follow the arm, so the computer can take over without a jump.
@@ -411,7 +537,9 @@ impl SafetyLayer {
                 self.master_model = None;
                 let rate_max = self.calibration.rotation_rate.at[1].abs();
                 let rate = rotation_rate_deg_s.clamp(-rate_max, rate_max);
-                Ok(self.outputs(reference, gripper_percent.clamp(0.0, 100.0), rate, pressure | computer))
+                let gripper = gripper_percent.clamp(0.0, 100.0);
+                self.gripper_reference = Some(gripper);
+                Ok(self.outputs(reference, gripper, rate, pressure | computer))
             }
             Drive::Loopback(raw) => {
                 self.computer_reference = None;
@@ -467,10 +595,10 @@ impl SafetyLayer {
         let predicted_deg: [f64; DOF] = std::array::from_fn(|i| at_deg[i] + velocity_deg_s[i] * horizon);
         let predicted = predicted_deg.map(f64::to_radians);
         let margin = self.config.collision_margin_mm;
-        if self.checker.any_contact_with(&mut self.body, &predicted, &self.tests, margin, Engine::Thesis) {
-            return Err(StopReason::Collision { predicted_deg });
+        match self.checker.first_contact_with(&mut self.body, &predicted, &self.tests, margin, Engine::Thesis) {
+            Some(contact) => Err(StopReason::Collision { parts: contact.parts.map(Label::new), predicted_deg }),
+            None => Ok(()),
         }
-        Ok(())
     }
 
     fn outputs(&self, reference_deg: [f64; DOF], gripper_percent: f64, rate_deg_s: f64, digital: u16) -> Approved {

@@ -77,20 +77,155 @@ pub enum StopReason {
     LinkLost { fault: LinkFault },
     #[error("the sample is {age_ms:.1} ms old")]
     StaleSample { age_ms: f64 },
-    #[error("A/D channel {channel} reads {volts:.2} V, outside its potentiometer's range")]
-    PotOutOfRange { channel: usize, volts: f64 },
-    #[error("A/D channel {channel} jumped by {jump_deg:.1}° in one sample")]
-    PotJump { channel: usize, jump_deg: f64 },
+    #[error("{channel} reads {volts:.2} V, outside its potentiometer's range")]
+    PotOutOfRange { channel: AdChannel, volts: f64 },
+    #[error("{channel} jumped by {jump:.1}{} in one sample", channel.unit())]
+    PotJump { channel: AdChannel, jump: f64 },
+    #[error("{channel} is noisy: its readings scatter by {scatter:.1}{} from one sample to the next", channel.unit())]
+    PotNoise { channel: AdChannel, scatter: f64 },
+    #[error(
+        "{channel} does not follow its command: the servo should have moved it {expected:.1}{unit}, it read {moved:.1}{unit}",
+        unit = channel.unit()
+    )]
+    NotFollowing { channel: AdChannel, expected: f64, moved: f64 },
     #[error("joint {joint} is at {value_deg:.1}°, beyond its limits")]
     JointOutOfLimits { joint: usize, value_deg: f64 },
     #[error("joint {joint} lags its reference by {error_deg:.1}°")]
     FollowingError { joint: usize, error_deg: f64 },
-    #[error("the next step would come within the collision margin of the cell")]
-    Collision { predicted_deg: [f64; DOF] },
+    #[error("the next step would come within the collision margin: {} × {}", parts[0], parts[1])]
+    Collision { parts: [Label; 2], predicted_deg: [f64; DOF] },
     #[error("the lock holder's heartbeat stopped ({age_ms:.0} ms ago)")]
     HeartbeatLost { age_ms: f64 },
-    #[error("the gripper did not reach its position in time")]
-    GripperTimeout,
+    #[error("the gripper did not reach its position in time: {channel} reads {percent:.1} %")]
+    GripperTimeout { channel: AdChannel, percent: f64 },
+}
+
+/// An A/D channel, named after what is wired to it (the message says "A/D channel 4 (joint 5)").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(transparent)]
+pub struct AdChannel(pub usize);
+
+impl AdChannel {
+    /// What the channel reads, in words.
+    pub fn signal(self) -> &'static str {
+        const NAMES: [&str; ANALOG_INPUTS] = [
+            "joint 1",
+            "joint 2",
+            "joint 3",
+            "joint 4",
+            "joint 5",
+            "joint 6",
+            "gripper",
+            "gripper rotation",
+            "master joint 1",
+            "master joint 2",
+            "master joint 3",
+            "master joint 4",
+            "master joint 5",
+            "master joint 6",
+            "master gripper",
+            "master rotation knob",
+        ];
+        NAMES.get(self.0).copied().unwrap_or("not wired")
+    }
+
+    /// The unit of the value it carries.
+    pub fn unit(self) -> &'static str {
+        match self.0 {
+            6 | 14 => " %",
+            15 => "°/s",
+            _ => "°",
+        }
+    }
+
+    /// A channel of the master arm.
+    pub fn is_master(self) -> bool {
+        self.0 >= 8
+    }
+}
+
+impl std::fmt::Display for AdChannel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "A/D channel {} ({})", self.0, self.signal())
+    }
+}
+
+/// A short name kept inline (a part of the cell, say), so that the types the loop sends stay
+/// `Copy` and allocation-free; longer names are cut at a character boundary, marked with "…".
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub struct Label {
+    bytes: [u8; Label::CAPACITY],
+    len: u8,
+}
+
+impl Label {
+    pub const CAPACITY: usize = 64;
+
+    pub fn new(text: &str) -> Self {
+        let mut bytes = [0; Self::CAPACITY];
+        let (text, cut) = if text.len() <= Self::CAPACITY {
+            (text, "")
+        } else {
+            let mut end = Self::CAPACITY - '…'.len_utf8();
+            while !text.is_char_boundary(end) {
+                end -= 1;
+            }
+            (&text[..end], "…")
+        };
+        let len = text.len() + cut.len();
+        bytes[..text.len()].copy_from_slice(text.as_bytes());
+        bytes[text.len()..len].copy_from_slice(cut.as_bytes());
+        Self { bytes, len: len as u8 }
+    }
+
+    pub fn as_str(&self) -> &str {
+        // Built from whole characters of a `str` only.
+        std::str::from_utf8(&self.bytes[..usize::from(self.len)]).unwrap_or_default()
+    }
+}
+
+impl std::fmt::Display for Label {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl std::fmt::Debug for Label {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:?}", self.as_str())
+    }
+}
+
+impl Serialize for Label {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.as_str())
+    }
+}
+
+/// What is wrong with an A/D channel's readings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "fault", rename_all = "snake_case")]
+pub enum ChannelFault {
+    /// Beyond its potentiometer's range, V.
+    OutOfRange { volts: f64 },
+    /// A step no joint can make in one sample, in the channel's unit.
+    Jump { by: f64 },
+    /// Readings that scatter from sample to sample, in the channel's unit.
+    Noise { scatter: f64 },
+    /// The servo was commanded to move it and the reading did not follow.
+    NotFollowing { expected: f64, moved: f64 },
+}
+
+impl ChannelFault {
+    /// The stop this fault is on `channel`.
+    pub fn stop(self, channel: AdChannel) -> StopReason {
+        match self {
+            ChannelFault::OutOfRange { volts } => StopReason::PotOutOfRange { channel, volts },
+            ChannelFault::Jump { by } => StopReason::PotJump { channel, jump: by },
+            ChannelFault::Noise { scatter } => StopReason::PotNoise { channel, scatter },
+            ChannelFault::NotFollowing { expected, moved } => StopReason::NotFollowing { channel, expected, moved },
+        }
+    }
 }
 
 /// Where an emergency stop came from.
@@ -171,6 +306,8 @@ pub struct RunSummary {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RunPhase {
+    /// Holding the start while the servos settle under pressure.
+    Settling,
     Moving,
     Gripper,
 }
@@ -253,6 +390,10 @@ pub struct Snapshot {
     pub lock_holder: Option<u64>,
     /// The stop in force, if any.
     pub stop: Option<StopEvent>,
+    /// A/D channels whose readings are bad now (bit `c` for channel `c`), the master's too.
+    pub faulty_channels: u16,
+    /// Every channel has been read well enough to judge: a mode may start.
+    pub sensors_checked: bool,
     /// Records the recorder could not take (it fell behind), since recording started.
     pub dropped_records: u64,
     /// Events nobody read in time, dropped.
@@ -287,6 +428,14 @@ pub enum Event {
     },
     /// A Cartesian jog or velocity step the inverse kinematics could not reach.
     Unreachable,
+    /// A channel the arm's motion does not depend on in this mode went bad (the master's, out
+    /// of master-slave): the operator is told, the arm goes on. A slave channel's fault is a
+    /// stop instead.
+    ChannelFault {
+        channel: AdChannel,
+        #[serde(flatten)]
+        fault: ChannelFault,
+    },
 }
 
 /// An event and when it happened.

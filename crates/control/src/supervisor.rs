@@ -91,8 +91,9 @@ pub struct Supervisor {
     latest: Arc<Latest<Snapshot>>,
     thread: Mutex<Option<JoinHandle<()>>>,
     recorder: Mutex<Option<(Recorder, SyncSender<Record>)>>,
+    /// The animation mode's model; it is the one jogs move only while the loop's mode (the one
+    /// source of truth) is animation.
     animation: Mutex<Option<Session>>,
-    animating: AtomicBool,
     trajectory: Mutex<Option<TrajectoryRecording>>,
 }
 
@@ -145,7 +146,6 @@ impl Supervisor {
             thread: Mutex::new(Some(thread)),
             recorder: Mutex::new(None),
             animation: Mutex::new(None),
-            animating: AtomicBool::new(false),
             trajectory: Mutex::new(None),
         })
     }
@@ -170,6 +170,12 @@ impl Supervisor {
     /// Waits up to `timeout` for a snapshot newer than number `after` (0 for any).
     pub fn wait_snapshot(&self, after: u64, timeout: Duration) -> Option<(u64, Snapshot)> {
         self.latest.wait_newer(after, timeout)
+    }
+
+    /// Waits up to `timeout` for the loop to be ready for a mode: the sensors read cleanly for
+    /// a few cycles (or a stop says why not). The snapshot, or `None` at the timeout.
+    pub fn wait_ready(&self, timeout: Duration) -> Option<Snapshot> {
+        self.wait_until(timeout, |s| s.sensors_checked || s.stop.is_some())
     }
 
     /// Waits up to `timeout` for a snapshot that satisfies `until`.
@@ -213,7 +219,8 @@ impl Supervisor {
         }
     }
 
-    /// Checks the lock, records the command and queues it for the loop.
+    /// Checks the lock, records the command and queues it for the loop: one step under the
+    /// lock's books, so a lock that lapsed and was taken meanwhile cannot slip a command in.
     fn send(
         &self,
         lock: &LockToken,
@@ -221,13 +228,19 @@ impl Supervisor {
         detail: serde_json::Value,
         command: LoopCommand,
     ) -> Result<(), ControlError> {
-        let operator = self.access.check(lock)?;
-        self.record_command(Some(operator), name, detail);
-        match self.commands.try_send(command) {
-            Ok(()) => Ok(()),
-            Err(TrySendError::Full(_)) => Err(ControlError::Busy),
-            Err(TrySendError::Disconnected(_)) => Err(ControlError::NotRunning),
-        }
+        self.access.while_holding(lock, |operator| {
+            self.record_command(Some(operator), name, detail);
+            match self.commands.try_send(command) {
+                Ok(()) => Ok(()),
+                Err(TrySendError::Full(_)) => Err(ControlError::Busy),
+                Err(TrySendError::Disconnected(_)) => Err(ControlError::NotRunning),
+            }
+        })
+    }
+
+    /// The loop's mode, as its newest snapshot says.
+    fn mode(&self) -> Option<Mode> {
+        self.snapshot().map(|s| s.status.mode())
     }
 
     /// Switches to idle, master-slave, keyboard, space mouse or animation.
@@ -235,15 +248,16 @@ impl Supervisor {
         if matches!(mode, Mode::Automatic | Mode::SelfTest) {
             return Err(ControlError::WrongMode { command: "set mode", needs: "run or self_test for these modes" });
         }
-        if mode == Mode::Animation {
-            let q_deg = self.snapshot().ok_or(ControlError::NotRunning)?.slave_deg;
-            // The model starts where the arm is.
-            let start = Trajectory::new(Header::named("animation"), vec![q_deg]);
-            *locked(&self.animation) = Some(Session::new(self.project.clone(), start, None));
-        }
-        self.send(lock, "set_mode", json!({ "mode": mode }), LoopCommand::SetMode(mode))?;
-        self.animating.store(mode == Mode::Animation, Ordering::Release);
-        Ok(())
+        self.access.while_holding(lock, |_| {
+            if mode == Mode::Animation {
+                let q_deg = self.snapshot().ok_or(ControlError::NotRunning)?.slave_deg;
+                // The model starts where the arm is; it is used once the loop is in animation.
+                let start = Trajectory::new(Header::named("animation"), vec![q_deg]);
+                *locked(&self.animation) = Some(Session::new(self.project.clone(), start, None));
+            }
+            Ok(())
+        })?;
+        self.send(lock, "set_mode", json!({ "mode": mode }), LoopCommand::SetMode(mode))
     }
 
     /// Sends trajectories in automatic mode, from where the arm is.
@@ -253,16 +267,19 @@ impl Supervisor {
         let names: Vec<&str> = items.iter().map(|i| i.name.as_str()).collect();
         let detail = json!({ "trajectories": names, "speed_percent": options.speed_percent });
         let run = prepare(self.project.robot(), items, options, start)?;
-        self.animating.store(false, Ordering::Release);
         self.send(lock, "run", detail, LoopCommand::Run(run))
     }
 
     /// One jog step: the arm's in keyboard mode, the model's in animation.
     pub fn jog(&self, lock: &LockToken, jog: Jog) -> Result<(), ControlError> {
-        if !self.animating.load(Ordering::Acquire) {
+        if self.mode() != Some(Mode::Animation) {
             return self.send(lock, "jog", json!(jog), LoopCommand::Jog(jog));
         }
-        let operator = self.access.check(lock)?;
+        self.access.while_holding(lock, |operator| self.jog_model(operator, jog))
+    }
+
+    /// A jog of the animation's model.
+    fn jog_model(&self, operator: OperatorId, jog: Jog) -> Result<(), ControlError> {
         self.record_command(Some(operator), "jog model", json!(jog));
         let mut animation = locked(&self.animation);
         let session = animation.as_mut().ok_or(ControlError::WrongMode { command: "jog", needs: "a mode" })?;
@@ -287,9 +304,10 @@ impl Supervisor {
         session.jog(step).map_err(bad)
     }
 
-    /// The animation's model, while in animation mode.
+    /// The animation's model, while the loop is in animation mode.
     pub fn animation(&self) -> Option<trajeto_sim::Snapshot> {
-        locked(&self.animation).as_ref().filter(|_| self.animating.load(Ordering::Acquire)).map(Session::snapshot)
+        let animating = self.mode() == Some(Mode::Animation);
+        locked(&self.animation).as_ref().filter(|_| animating).map(Session::snapshot)
     }
 
     /// A Cartesian velocity for the space-mouse mode (a space mouse or a gamepad).
@@ -304,7 +322,6 @@ impl Supervisor {
 
     /// Starts the hardware self-test; its report comes as an event.
     pub fn self_test(&self, lock: &LockToken, options: SelfTestOptions) -> Result<(), ControlError> {
-        self.animating.store(false, Ordering::Release);
         self.send(lock, "self_test", json!(options), LoopCommand::SelfTest(Box::new(SelfTest::new(options))))
     }
 
@@ -328,13 +345,14 @@ impl Supervisor {
         self.send(lock, "reset_emergency", json!(null), LoopCommand::ResetEmergency)
     }
 
-    /// Any authenticated operator may stop the arm, lock or not; it takes effect at the next
-    /// cycle, ahead of every queued command.
-    pub fn emergency_stop(&self, operator: &OperatorToken) -> Result<(), ControlError> {
-        let id = self.access.authenticate(operator)?;
+    /// Stops the arm: always accepted, from anyone (`by` an operator's token if they have
+    /// one, recorded if it names a registered operator), lock or not; it takes effect at the
+    /// next cycle, ahead of every queued command. Whoever may reach the supervisor may stop the
+    /// arm: the console checks its own token before it calls this, nothing else.
+    pub fn emergency_stop(&self, by: Option<&OperatorToken>) {
         self.estop.store(true, Ordering::Release);
-        self.record_command(Some(id), "emergency_stop", json!(null));
-        Ok(())
+        let id = by.and_then(|token| self.access.authenticate(token).ok());
+        self.record_command(id, "emergency_stop", json!(null));
     }
 
     /// Starts recording every sample, command, mode change and fault into `path` (MCAP).

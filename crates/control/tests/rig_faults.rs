@@ -34,7 +34,7 @@ fn a_broken_or_noisy_channel_is_a_protective_stop_at_once() {
         let bench = Bench::start(&[fault]);
         let (reason, took, s) = stop_after(&bench, started, 3.0);
         assert!(
-            matches!(reason, StopReason::PotOutOfRange { channel: c, .. } | StopReason::PotJump { channel: c, .. } if c == channel),
+            matches!(reason, StopReason::PotOutOfRange { channel: c, .. } | StopReason::PotNoise { channel: c, .. } if c.0 == channel),
             "{fault}: {reason:?}"
         );
         assert!(took < Duration::from_secs(2), "{fault}: {took:?}");
@@ -47,15 +47,19 @@ fn a_broken_or_noisy_channel_is_a_protective_stop_at_once() {
 }
 
 #[test]
-fn a_stuck_potentiometer_is_a_following_error() {
+fn a_stuck_potentiometer_does_not_follow_its_command() {
     let bench = Bench::start(&["stuck-pot=2"]);
     keyboard(&bench);
     let jogged = Instant::now();
+    let start = bench.rig.state().slave_deg[1];
     bench.supervisor.jog(&bench.lock, Jog::Joint { joint: 1, step_deg: 20.0 }).unwrap();
     let (reason, took, _) = stop_after(&bench, jogged, 3.0);
-    assert!(matches!(reason, StopReason::FollowingError { joint: 2, .. }), "{reason:?}");
-    // The reference moves at half of 45°/s: 8° of lag take about 0.4 s.
+    assert!(matches!(reason, StopReason::NotFollowing { channel, .. } if channel.0 == 1), "{reason:?}");
+    assert!(reason.to_string().starts_with("A/D channel 1 (joint 2) does not follow its command"), "{reason}");
+    // Found long before a following error: the joint ran about a degree past its reading.
     assert!(took < Duration::from_millis(1500), "{took:?}");
+    let ran = (bench.rig.state().slave_deg[1] - start).abs();
+    assert!(ran < 3.0, "the true joint ran {ran:.2}°");
     bench.hold(0.1);
     let state = bench.rig.state();
     assert!(!state.pressurised, "the runaway joint is stopped by cutting the pressure");

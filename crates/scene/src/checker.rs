@@ -164,6 +164,14 @@ impl Contact {
     }
 }
 
+/// A [`Contact`] whose names are borrowed from the checker.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactRef<'a> {
+    pub test: CollisionTest,
+    pub parts: [&'a str; 2],
+    pub distance_mm: Option<f64>,
+}
+
 /// A static primitive of the cell, placed in the world.
 #[derive(Debug, Clone)]
 struct StaticSolid {
@@ -369,8 +377,30 @@ impl Checker {
         safety_mm: f64,
         engine: Engine,
     ) -> bool {
+        self.first_contact_with(body, q, tests, safety_mm, engine).is_some()
+    }
+
+    /// The first contact any test finds at `q`, its parts named by borrowed names (a control
+    /// loop's collision guard says what would touch without allocating).
+    pub fn first_contact_with(
+        &self,
+        body: &mut PosedBody,
+        q: &JointVector,
+        tests: &[CollisionTest],
+        safety_mm: f64,
+        engine: Engine,
+    ) -> Option<ContactRef<'_>> {
         self.pose(body, q);
-        self.run(body, q, TestSet::of(tests), safety_mm, engine, &mut |_| ControlFlow::Break(())).is_break()
+        let mut first = None;
+        let _ = self.run(body, q, TestSet::of(tests), safety_mm, engine, &mut |hit| {
+            first = Some(hit);
+            ControlFlow::Break(())
+        });
+        first.map(|hit| ContactRef {
+            test: hit.test,
+            parts: hit.parts.map(|s| self.name_of(s)),
+            distance_mm: hit.distance_mm,
+        })
     }
 
     fn pose(&self, body: &mut PosedBody, q: &JointVector) {

@@ -15,7 +15,7 @@ mod shape;
 mod show;
 
 pub use cell::{Cell, CellObject, LegacyCellNames, MAX_CELL_ENTRIES, Role, is_legacy_none};
-pub use checker::{Checker, CollisionTest, Contact, PosedBody, ScenePart};
+pub use checker::{Checker, CollisionTest, Contact, ContactRef, PosedBody, ScenePart};
 pub use collide::{Engine, ObjectCollision, collide_objects, shape_distance_mm, shapes_collide};
 pub use compiled::{CompiledCell, CompiledPart, EnvelopeData, Frame};
 pub use def_file::{DefFile, MAX_PARTS, def_files, def_paths, read_def, read_def_from, read_def_str, write_def};

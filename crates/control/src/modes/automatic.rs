@@ -130,16 +130,17 @@ impl Automatic {
             t_s: 0.0,
             done_s: 0.0,
             elapsed_s: 0.0,
-            phase: RunPhase::Moving,
-            gripper: Gripper { percent: 50.0, rate_deg_s: 0.0, pending: None },
+            phase: RunPhase::Settling,
+            gripper: Gripper::holding(50.0),
             max_error_deg: [0.0; DOF],
             first_cycle: true,
         }
     }
 
-    /// Starts the run if the arm is still where it was prepared from.
-    pub fn begin(&mut self, measured: &Measured, tolerance_deg: f64) -> bool {
-        self.gripper = Gripper::holding(measured);
+    /// Starts the run if the arm is still where it was prepared from, the gripper held at
+    /// `gripper_percent`.
+    pub fn begin(&mut self, measured: &Measured, tolerance_deg: f64, gripper_percent: f64) -> bool {
+        self.gripper = Gripper::holding(gripper_percent);
         (0..DOF).all(|i| (self.run.start_deg[i] - measured.slave_deg[i]).abs() <= tolerance_deg)
     }
 
@@ -176,6 +177,12 @@ impl Automatic {
         let item = &self.run.items[self.item];
         let last = *item.points_deg.last().unwrap_or(&self.run.start_deg);
         let reference_deg = match self.phase {
+            // The run's clock starts once the servos settled under pressure.
+            RunPhase::Settling if !ctx.settled => self.run.start_deg,
+            RunPhase::Settling => {
+                self.phase = RunPhase::Moving;
+                self.run.start_deg
+            }
             RunPhase::Moving => {
                 self.t_s = (self.t_s + ctx.dt_s).min(item.law.duration_s());
                 let q = item.law.state_at(&item.points_deg, self.t_s).map_or(last, |s| s.q_deg);
@@ -185,14 +192,14 @@ impl Automatic {
                             self.gripper.start(action, ctx.time_s);
                             self.phase = RunPhase::Gripper;
                         }
-                        None => return Ok(self.next_item(ctx, q)),
+                        None => return Ok(self.next_item(q)),
                     }
                 }
                 q
             }
             RunPhase::Gripper => {
                 if self.gripper.update(ctx)? {
-                    return Ok(self.next_item(ctx, last));
+                    return Ok(self.next_item(last));
                 }
                 last
             }
@@ -209,7 +216,7 @@ impl Automatic {
     }
 
     /// Moves on to the next trajectory, or ends the run holding the last point.
-    fn next_item(&mut self, ctx: &Context, reference_deg: [f64; DOF]) -> Step {
+    fn next_item(&mut self, reference_deg: [f64; DOF]) -> Step {
         self.done_s += self.run.items[self.item].law.duration_s();
         self.t_s = 0.0;
         self.phase = RunPhase::Moving;
@@ -220,7 +227,7 @@ impl Automatic {
         Step {
             drive: self.drive(reference_deg),
             event: Some(Event::RunFinished { summary: self.summary(RunEnd::Completed) }),
-            then: Some(Active::Keyboard(Keyboard::at(reference_deg, ctx.measured))),
+            then: Some(Active::Keyboard(Keyboard::at(reference_deg, self.gripper.percent))),
         }
     }
 }

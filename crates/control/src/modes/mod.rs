@@ -16,7 +16,7 @@ pub(crate) use motion::{Keyboard, SpaceMouse};
 use crate::io::InputImage;
 use crate::safety::{Drive, Measured};
 use crate::selftest::SelfTest;
-use crate::state::{Event, GripperAction, Mode, ModeStatus, StopReason};
+use crate::state::{AdChannel, Event, GripperAction, Mode, ModeStatus, StopReason};
 
 /// How the modes move the arm.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -69,6 +69,9 @@ pub(crate) struct Context<'a> {
     pub inputs: &'a InputImage,
     /// Where the computer's reference is now: the last one sent, or the arm's position.
     pub from_deg: [f64; DOF],
+    /// The servos settled under pressure (the safety layer's follow check is armed): until
+    /// then the modes hold the arm still.
+    pub settled: bool,
     pub dt_s: f64,
     pub time_s: f64,
 }
@@ -104,8 +107,9 @@ pub(crate) struct Gripper {
 }
 
 impl Gripper {
-    pub fn holding(measured: &Measured) -> Self {
-        Self { percent: measured.gripper_percent.clamp(0.0, 100.0), rate_deg_s: 0.0, pending: None }
+    /// Holding the reference `percent` (the safety layer's, never a fresh reading).
+    pub fn holding(percent: f64) -> Self {
+        Self { percent: percent.clamp(0.0, 100.0), rate_deg_s: 0.0, pending: None }
     }
 
     pub fn start(&mut self, action: GripperAction, time_s: f64) {
@@ -135,7 +139,8 @@ impl Gripper {
             return Ok(true);
         }
         if elapsed > ctx.config.gripper_timeout_s {
-            return Err(StopReason::GripperTimeout);
+            let channel = AdChannel(crate::io::map::ai::SLAVE_GRIPPER);
+            return Err(StopReason::GripperTimeout { channel, percent: ctx.measured.gripper_percent });
         }
         Ok(false)
     }
@@ -148,6 +153,7 @@ pub(crate) enum Active {
     MasterSlave {
         aligned: bool,
         hold_deg: [f64; DOF],
+        gripper_percent: f64,
     },
     Automatic(Box<Automatic>),
     Keyboard(Keyboard),
@@ -193,8 +199,9 @@ impl Active {
         let m = ctx.measured;
         match self {
             Active::Idle => Ok(Step::drive(Drive::Off)),
-            Active::MasterSlave { aligned, hold_deg } => {
-                // The master takes over only where it meets the slave: no jump.
+            Active::MasterSlave { aligned, hold_deg, gripper_percent } => {
+                // The master takes over only where it meets the slave: no jump. (The follow check
+                // arms once the master rests: the computer cannot hold the arm still for it.)
                 *aligned = *aligned
                     || (0..DOF).all(|i| (m.master_deg[i] - m.slave_deg[i]).abs() <= ctx.config.align_tolerance_deg);
                 Ok(Step::drive(if *aligned {
@@ -202,7 +209,7 @@ impl Active {
                 } else {
                     Drive::Computer {
                         reference_deg: *hold_deg,
-                        gripper_percent: m.gripper_percent,
+                        gripper_percent: *gripper_percent,
                         rotation_rate_deg_s: 0.0,
                     }
                 }))

@@ -52,14 +52,14 @@ pub(crate) struct Keyboard {
 }
 
 impl Keyboard {
-    /// Holding the arm where it is.
-    pub fn new(measured: &Measured) -> Self {
-        Self { target_deg: measured.slave_deg, gripper: Gripper::holding(measured) }
+    /// Holding the arm where it is, the gripper at `gripper_percent`.
+    pub fn new(measured: &Measured, gripper_percent: f64) -> Self {
+        Self::at(measured.slave_deg, gripper_percent)
     }
 
     /// Holding the arm at `target_deg` (where an automatic run ended).
-    pub fn at(target_deg: [f64; DOF], measured: &Measured) -> Self {
-        Self { target_deg, gripper: Gripper::holding(measured) }
+    pub fn at(target_deg: [f64; DOF], gripper_percent: f64) -> Self {
+        Self { target_deg, gripper: Gripper::holding(gripper_percent) }
     }
 
     /// Moves the target by one jog step; false when a Cartesian step is out of reach.
@@ -90,7 +90,10 @@ impl Keyboard {
 
     pub fn update(&mut self, ctx: &Context) -> Result<Step, StopReason> {
         self.gripper.update(ctx)?;
-        let reference_deg = toward(ctx.robot, &ctx.from_deg, &self.target_deg, ctx.config.jog_speed_fraction, ctx.dt_s);
+        let reference_deg = match ctx.settled {
+            true => toward(ctx.robot, &ctx.from_deg, &self.target_deg, ctx.config.jog_speed_fraction, ctx.dt_s),
+            false => ctx.from_deg,
+        };
         Ok(Step::drive(Drive::Computer {
             reference_deg,
             gripper_percent: self.gripper.percent,
@@ -111,11 +114,11 @@ pub(crate) struct SpaceMouse {
 }
 
 impl SpaceMouse {
-    pub fn new(measured: &Measured) -> Self {
+    pub fn new(gripper_percent: f64) -> Self {
         Self {
             velocity: Velocity::default(),
             updated_s: f64::NEG_INFINITY,
-            gripper: Gripper::holding(measured),
+            gripper: Gripper::holding(gripper_percent),
             blocked: false,
         }
     }
@@ -133,7 +136,7 @@ impl SpaceMouse {
         let angular = Vector3::from(v.angular_deg_s).cap_magnitude(ctx.config.max_angular_deg_s);
         let mut reference_deg = ctx.from_deg;
         let mut event = None;
-        if fresh && (linear.norm() > 0.0 || angular.norm() > 0.0) {
+        if ctx.settled && fresh && (linear.norm() > 0.0 || angular.norm() > 0.0) {
             let pose = ctx.robot.tcp_pose(&ctx.from_deg.map(f64::to_radians));
             let target = advanced(&pose, &linear, &angular, v.frame, ctx.dt_s);
             match solve(ctx.robot, &target, &ctx.from_deg) {

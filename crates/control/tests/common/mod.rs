@@ -103,7 +103,7 @@ impl Bench {
         let operator = access.add_operator("tester").unwrap();
         let lock = access.acquire(&operator).unwrap();
         let supervisor = Supervisor::start(project, Box::new(board), config, access).unwrap();
-        supervisor.wait_snapshot(0, Duration::from_secs(5)).expect("a first snapshot");
+        supervisor.wait_ready(Duration::from_secs(5)).expect("the sensors checked, or a stop");
         Self { supervisor, rig, operator, lock, _permit: permit }
     }
 
