@@ -4,6 +4,7 @@
 use std::io::Write;
 use std::path::PathBuf;
 use std::sync::Arc;
+use std::sync::mpsc::RecvTimeoutError;
 use std::time::{Duration, Instant};
 
 use clap::Args;
@@ -29,7 +30,9 @@ pub struct RigArgs {
     /// Address to listen on; port 0 picks a free one (the line printed gives it).
     #[arg(long, value_name = "HOST:PORT", default_value = "127.0.0.1:1502")]
     bind: std::net::SocketAddr,
-    /// Without a request for this long, every coil drops (the I/O module's watchdog), ms.
+    /// Without an output write from the controlling master for this long, every coil drops (the
+    /// I/O module's watchdog), ms. Its notices (accept errors, refused connections and masters,
+    /// malformed frames, watchdog trips) go to stderr as `rig: …` lines.
     #[arg(long, value_name = "MS", default_value_t = 500)]
     watchdog_ms: u64,
     /// A fault to inject: link-drop-after=SECONDS, broken-channel=N, stuck-pot=JOINT,
@@ -48,11 +51,18 @@ pub fn rig(args: RigArgs, out: &mut Out) -> CliResult<Outcome> {
     let robot = Robot::builtin("kraft")?;
     let config = RigConfig { watchdog_ms: args.watchdog_ms, faults: args.fault, ..RigConfig::for_robot(&robot) };
     let rig = Rig::start(args.bind, &robot, config, args.log.as_deref())?;
+    let notices = rig.take_notices();
     writeln!(out, "rig listening on {}", rig.address())?;
     out.flush()?;
     let end = args.duration.map(|s| Instant::now() + Duration::from_secs_f64(s.max(0.0)));
+    let poll = Duration::from_millis(50);
     while end.is_none_or(|end| Instant::now() < end) {
-        std::thread::sleep(Duration::from_millis(50));
+        let wait = end.map_or(poll, |end| end.saturating_duration_since(Instant::now()).min(poll));
+        match notices.as_ref().map(|notices| notices.recv_timeout(wait)) {
+            Some(Ok(notice)) => crate::output::note(&format!("rig: {notice}")),
+            Some(Err(RecvTimeoutError::Timeout)) => {}
+            None | Some(Err(RecvTimeoutError::Disconnected)) => std::thread::sleep(wait),
+        }
     }
     rig.stop();
     Ok(Outcome::Success)
