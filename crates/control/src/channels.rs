@@ -157,10 +157,10 @@ impl ChannelMonitor {
     /// Judges one sample taken at `time_s`.
     pub fn check(&mut self, volts: &[f64; ANALOG_INPUTS], time_s: f64) -> Verdict {
         let mut verdict = Verdict { volts: *volts, values: [0.0; ANALOG_INPUTS], faults: [None; ANALOG_INPUTS] };
-        for c in 0..ANALOG_INPUTS {
+        for (c, &v) in volts.iter().enumerate() {
             let (spec, config) = (self.specs[c], self.config);
             let h = &mut self.history[c];
-            let fault = judge(&spec, &config, h, volts[c], time_s);
+            let fault = judge(&spec, &config, h, v, time_s);
             match fault {
                 Some(_) => h.bad_since = h.bad_since.or(Some(time_s)),
                 None => h.bad_since = None,

@@ -13,6 +13,10 @@
 //! No HTTP here: the console serves its pages on top of a [`Supervisor`]. Nothing prints,
 //! exits or holds global state; every public type is `Send + Sync`.
 
+// A `StopReason` travels by value through the loop, which must not allocate: it names the
+// colliding parts inline, so a `Result` carrying one is larger than clippy's default.
+#![allow(clippy::result_large_err)]
+
 pub mod access;
 pub mod baseid;
 mod batch;

@@ -169,7 +169,13 @@ fn selftest_and_run_exit_codes_on_a_good_and_a_faulty_rig() {
     assert_eq!(j["result"], "stopped");
     assert!(j["reason"].as_str().is_some_and(|r| r.contains("A/D channel 4")), "{j}");
 
+    // No device is a failed self-test too (issue 15, item 8): exit 6, and JSON that says why.
     let o = run_in(dir.path(), &["selftest", "--io", "modbus://127.0.0.1:1"], "");
-    assert_eq!(o.status.code(), Some(1), "no device: {}", stderr(&o));
-    assert!(stderr(&o).contains("cannot connect"), "{}", stderr(&o));
+    assert_eq!(o.status.code(), Some(6), "no device: {}", stderr(&o));
+    assert!(stdout(&o).contains("cannot connect"), "{}", stdout(&o));
+    let o = run_in(dir.path(), &["selftest", "--json", "--io", "modbus://127.0.0.1:1"], "");
+    assert_eq!(o.status.code(), Some(6), "no device: {}", stderr(&o));
+    let j = json(&o);
+    assert_eq!(j["ok"], false);
+    assert!(j["reason"].as_str().is_some_and(|r| r.contains("cannot connect")), "{j}");
 }

@@ -231,7 +231,7 @@ fn execute(
             Answer { lock: Some(lock.expose().to_string()), ..Answer::say("you hold the control lock") }
         }
         Command::EmergencyStop => {
-            supervisor.emergency_stop(operator)?;
+            supervisor.emergency_stop(Some(operator));
             Answer::say("emergency stop")
         }
         Command::Heartbeat => {

@@ -166,7 +166,8 @@ pub struct SelfTestArgs {
     /// Largest error accepted per A/D channel, counts.
     #[arg(long, value_name = "N", default_value_t = SelfTestOptions::default().tolerance_lsb)]
     tolerance_lsb: f64,
-    /// `{"ok", "analog": [{"channel", "max_error_lsb", "ok"}], "digital": [{"line", "ok"}]}`.
+    /// `{"ok", "analog": [{"channel", "max_error_lsb", "ok"}], "digital": [{"line", "ok"}]}`, or
+    /// `{"ok": false, "reason"}` when the test could not run (no device, a stop).
     #[arg(long)]
     json: bool,
 }
@@ -174,7 +175,19 @@ pub struct SelfTestArgs {
 pub fn selftest(args: SelfTestArgs, out: &mut Out) -> CliResult<Outcome> {
     let connection = args.io.connect(Project::robot_alone("kraft")?, 100.0)?;
     let options = SelfTestOptions { tolerance_lsb: args.tolerance_lsb, ..SelfTestOptions::default() };
-    let report = self_test_once(connection, options)?;
+    // No answer is not a pass: a link or a stop that keeps the test from running is a failed
+    // self-test (exit 6), with its reason, in JSON too.
+    let report = match self_test_once(connection, options) {
+        Ok(report) => report,
+        Err(e) if args.json => {
+            writeln!(out, "{}", serde_json::json!({ "ok": false, "reason": e.to_string() }))?;
+            return Ok(Outcome::TestFailed);
+        }
+        Err(e) => {
+            writeln!(out, "self-test FAILED: {e}")?;
+            return Ok(Outcome::TestFailed);
+        }
+    };
     if args.json {
         writeln!(out, "{}", serde_json::to_string(&report)?)?;
     } else {
