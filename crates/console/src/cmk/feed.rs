@@ -104,6 +104,7 @@ fn describe(event: &Event) -> (String, bool) {
             (if report.ok { "self-test passed" } else { "self-test FAILED" }.into(), !report.ok)
         }
         Event::Unreachable => ("the tool cannot reach that: the step was not taken".into(), true),
+        Event::ChannelFault { channel, .. } => (format!("{channel} reads badly; the arm goes on"), true),
     }
 }
 

@@ -124,7 +124,7 @@ impl Cmk {
         let access = AccessControl::new(config.heartbeat_timeout);
         let calibration = connection.config.calibration;
         let supervisor = Arc::new(Supervisor::start(connection.project, Box::new(board), connection.config, access)?);
-        supervisor.wait_snapshot(0, Duration::from_secs(5)).ok_or(ControlError::NotRunning)?;
+        supervisor.wait_ready(Duration::from_secs(5)).ok_or(ControlError::NotRunning)?;
         let desk = Arc::new(Mutex::new(Desk {
             events: VecDeque::new(),
             self_test: None,
