@@ -84,6 +84,8 @@ export function connect(id, handlers, onStatus = () => {}) {
 
 /// The WebSocket at `path`: `handlers[type](message)` for each message; reconnects when
 /// dropped.
+/// `onStatus(up, socket)` hears each opening (with the socket, for the page to speak on it) and
+/// each closing.
 export function stream(path, handlers, onStatus = () => {}) {
   let delay = 250;
   const open = () => {
@@ -91,7 +93,7 @@ export function stream(path, handlers, onStatus = () => {}) {
     const socket = new WebSocket(`${scheme}://${location.host}${path}`);
     socket.onopen = () => {
       delay = 250;
-      onStatus(true);
+      onStatus(true, socket);
     };
     socket.onmessage = (event) => {
       const message = JSON.parse(event.data);

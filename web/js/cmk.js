@@ -1,6 +1,8 @@
 // CMK (§3, Annex XII): the supervisor of the hydraulic Kraft arm. The server runs the control
 // loop and sends its state; this page shows it and sends what the operator does. It holds
-// the control lock while the operator has it, and beats its heartbeat meanwhile.
+// the control lock while the operator has it, and beats its heartbeat meanwhile. Each load
+// registers an operator, names it on the state's WebSocket (the server forgets an operator no
+// page names) and leaves as the page goes. The emergency stop needs no operator at all.
 
 import { ApiError, attempt, fmt, get, navigation, post, rewriteUrl, say, stream } from './api.js';
 
@@ -23,9 +25,8 @@ const CHANNELS = ['J1', 'J2', 'J3', 'J4', 'J5', 'J6', 'garra', 'rotação', 'J1'
 const KEYS = { q: [0, 1], a: [0, -1], w: [1, 1], s: [1, -1], e: [2, 1], d: [2, -1], r: [3, 1], f: [3, -1], t: [4, 1], g: [4, -1], y: [5, 1], h: [5, -1] };
 const HEARTBEAT_MS = 500;
 const GAMEPAD_MS = 100;
-const OPERATOR_KEY = 'trajeto-cmk-operator';
 
-const page = { state: null, operator: null, name: null, lock: null, beating: null, mastered: false, gamepadActive: false };
+const page = { state: null, operator: null, name: null, lock: null, beating: null, mastered: false, gamepadActive: false, socket: null };
 window.trajeto = { page };
 
 rewriteUrl({});
@@ -33,19 +34,30 @@ navigation(new URLSearchParams(location.search).get('session'));
 
 // --- The operator and the lock -----------------------------------------------------------
 
-async function register() {
-  const joined = await post('/api/cmk/operators', {});
-  sessionStorage.setItem(OPERATOR_KEY, JSON.stringify(joined));
-  return joined;
+/// Tells the server, on the state's socket, which operator this page is.
+function hello() {
+  if (page.socket && page.socket.readyState === WebSocket.OPEN && page.operator) {
+    page.socket.send(JSON.stringify({ operator: page.operator }));
+  }
 }
 
 async function identify() {
-  const kept = sessionStorage.getItem(OPERATOR_KEY);
-  const me = kept ? JSON.parse(kept) : await register();
+  const me = await post('/api/cmk/operators', {});
   page.operator = me.operator;
   page.name = me.name;
   $('me').textContent = me.name;
+  hello();
 }
+
+// The operator goes with the page (a lock it holds is released: the arm the computer drives
+// stops at once, not when the heartbeat lapses).
+addEventListener('pagehide', () => {
+  if (!page.operator) return;
+  const body = new Blob([JSON.stringify({ operator: page.operator, op: 'leave' })], { type: 'application/json' });
+  navigator.sendBeacon('/api/cmk/command', body);
+  page.operator = null;
+});
+addEventListener('pageshow', (event) => event.persisted && attempt(identify));
 
 /// Sends one command with the operator's credentials; a server that forgot the operator (it
 /// restarted) gets this tab registered again.
@@ -55,7 +67,6 @@ async function command(op, fields = {}) {
     return await post('/api/cmk/command', body());
   } catch (e) {
     if (e instanceof ApiError && /no operator has this token/.test(e.message)) {
-      sessionStorage.removeItem(OPERATOR_KEY);
       dropLock();
       await identify();
       return post('/api/cmk/command', body());
@@ -189,6 +200,7 @@ function render() {
     ? `controle: ${holder.name}${holder.alive ? '' : ' (sem batimento)'}${mine ? ' (você)' : ''}`
     : 'controle livre';
   $('io').textContent = state.io;
+  $('cell').textContent = `célula ${state.cell}`;
   // Modes and the lock.
   for (const button of document.querySelectorAll('#modes button')) {
     button.classList.toggle('on', button.dataset.mode === state.mode);
@@ -414,7 +426,11 @@ $('master-cut').onchange = () => act('master_cut', { pressed: $('master-cut').ch
 buildJog();
 addTask();
 await attempt(identify);
-stream('/api/cmk/ws', { cmk: onState }, (up) => !up && say('sem ligação ao servidor: tentando de novo…', true));
+stream('/api/cmk/ws', { cmk: onState }, (up, socket) => {
+  if (!up) return say('sem ligação ao servidor: tentando de novo…', true);
+  page.socket = socket;
+  hello();
+});
 attempt(async () => {
   const files = await get('/api/files');
   $('ref-files').innerHTML = files.filter((f) => f.kind === 'trajectory').map((f) => `<option value="${escape(f.path)}">`).join('');

@@ -14,6 +14,7 @@
 //!
 //! Nothing here prints, exits or holds global state; every type is `Send + Sync`.
 
+mod builtin;
 mod derive;
 mod error;
 mod ik;
@@ -21,6 +22,7 @@ mod links;
 mod planning;
 mod project;
 
+pub use builtin::{KRAFT_CELL, kraft_cell, kraft_cell_source};
 pub use derive::{interpolate_via, save_derived};
 pub use error::AppError;
 pub use ik::{IkAnswer, IkMethod, solve_ik};

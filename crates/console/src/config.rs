@@ -50,6 +50,14 @@ pub struct CmkConfig {
     pub heartbeat_timeout: Duration,
     /// The control loop's rate, Hz. Default 100.
     pub rate_hz: f64,
+    /// Most operators registered at once. Default 1,024: above the connection cap
+    /// ([`ServerLimits::max_connections`]), so the pages' WebSockets alone never fill the table;
+    /// a full table forgets its longest idle operator with no page and no lock.
+    pub max_operators: usize,
+    /// An operator no page's WebSocket names is forgotten this long after its last request (or
+    /// its page's socket closing). Default 30 s: a page that reloads or reconnects keeps its
+    /// operator, a client without a page stays while it sends anything.
+    pub operator_lease: Duration,
 }
 
 impl CmkConfig {
@@ -60,6 +68,8 @@ impl CmkConfig {
             request_timeout: Duration::from_millis(50),
             heartbeat_timeout: Duration::from_secs(3),
             rate_hz: 100.0,
+            max_operators: 1024,
+            operator_lease: Duration::from_secs(30),
         }
     }
 }
@@ -77,6 +87,14 @@ pub struct ServerLimits {
     pub max_sessions: usize,
     /// A session with no page connected is dropped after this long. Default 30 min.
     pub session_idle: Duration,
+    /// Most HTTP connections at once (WebSockets included); fewer when the process's limit
+    /// on open files leaves less beside the 256 descriptors kept for the rest (the in-process
+    /// rig and its link, files). While all are taken the server accepts nothing. Default 512
+    /// (a tab holds a few: its requests and its WebSocket).
+    pub max_connections: usize,
+    /// A connection that sends no whole request head within this long of connecting (or of
+    /// its last answer) is closed. Default 10 s.
+    pub header_read_timeout: Duration,
 }
 
 impl Default for ServerLimits {
@@ -87,6 +105,8 @@ impl Default for ServerLimits {
             job_time: Duration::from_secs(100),
             max_sessions: 64,
             session_idle: Duration::from_secs(30 * 60),
+            max_connections: 512,
+            header_read_timeout: Duration::from_secs(10),
         }
     }
 }

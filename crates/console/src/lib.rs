@@ -7,7 +7,9 @@
 //! - Every file read or written is inside the root ([`trajeto_io::Disk::within`]), those a
 //!   trajectory's header, a cell or a `.def` names included.
 //! - Requests are bounded in size and time before any handler runs; every error answers with
-//!   the status of its kind and a JSON message, never with a file's contents.
+//!   the status of its kind and a JSON message, never with a file's contents. Connections are
+//!   bounded in number and in the time to send a request ([`ServerLimits`]): no client can
+//!   take the descriptors the in-process rig needs.
 //! - Each tab has its own session, in a bounded set that drops idle ones.
 //!
 //! Nothing here prints or exits: the binary's `serve` command does.
@@ -18,6 +20,7 @@ mod cmk;
 mod config;
 mod error;
 mod files;
+mod listen;
 mod state;
 mod tabs;
 mod web;
@@ -35,6 +38,7 @@ pub use auth::Token;
 pub use config::{CmkConfig, Config, IoLink, ServerLimits};
 pub use error::ConsoleError;
 pub use files::FileKind;
+pub use listen::{RESERVED_FDS, connection_cap};
 pub use tabs::MAX_SPEED_PPS;
 
 use crate::state::{App, Shared};
@@ -93,7 +97,9 @@ impl Console {
             stop.await;
             let _ = tokio::task::spawn_blocking(move || app.cmk().map(|c| c.shutdown())).await;
         };
-        axum::serve(listener, router(self.app)).with_graceful_shutdown(stopped).await.map_err(io("the server stopped"))
+        let limits = self.app.config().limits;
+        listen::serve(listener, router(self.app), limits, stopped).await;
+        Ok(())
     }
 }
 

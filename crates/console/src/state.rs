@@ -97,7 +97,14 @@ impl Shared {
             Some(session) => session,
             None => files.start_session()?,
         };
-        let cmk = files.config.cmk.as_ref().map(|c| Cmk::start(c, files.source.clone())).transpose()?;
+        let cmk = match &files.config.cmk {
+            Some(config) => {
+                let cell = files.config.cell.as_deref().map(|c| files.resolve_path(c)).transpose()?;
+                let guarded = crate::cmk::guard_cell(files.source.as_ref(), cell.as_deref(), |p| files.shown(p))?;
+                Some(Cmk::start(config, files.source.clone(), guarded)?)
+            }
+            None => None,
+        };
         Ok(Self { files, cookie: format!("trajeto_token_{port}"), template, opened, tabs, cmk })
     }
 

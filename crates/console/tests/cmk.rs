@@ -39,12 +39,19 @@ impl Bench {
     /// A rig of the test's own (so the test sees its true state; its watchdog long, so that
     /// only the loop drops its lines) and a console over `root` driving it.
     fn start(root: &Path) -> Self {
+        Self::start_with(root, |cmk| cmk)
+    }
+
+    /// [`Bench::start`], the supervisor's settings changed by `adjust`.
+    fn start_with(root: &Path, adjust: impl FnOnce(CmkConfig) -> CmkConfig) -> Self {
         let turn = BENCH.lock().unwrap_or_else(|p| p.into_inner());
         let robot = Robot::builtin("kraft").unwrap();
         let rig_config = RigConfig { watchdog_ms: 5000, ..RigConfig::for_robot(&robot) };
         let rig = Rig::start("127.0.0.1:0".parse().unwrap(), &robot, rig_config, None).unwrap();
-        let cmk =
-            CmkConfig { request_timeout: Duration::from_millis(250), ..CmkConfig::new(IoLink::Modbus(rig.address())) };
+        let cmk = adjust(CmkConfig {
+            request_timeout: Duration::from_millis(250),
+            ..CmkConfig::new(IoLink::Modbus(rig.address()))
+        });
         let config = Config {
             bind: "127.0.0.1:0".parse().unwrap(),
             root: root.to_path_buf(),
@@ -88,6 +95,27 @@ impl Bench {
         let answer = get(self.address, "/api/cmk/state");
         assert_eq!(answer.status, 200, "{}", answer.body);
         answer.json()
+    }
+
+    /// `name` joins, takes the lock and switches to keyboard mode: the rig driven and
+    /// pressurised. Their token and the lock's.
+    fn drive(&self, name: &str) -> (String, String) {
+        let operator = self.join(name);
+        let lock = self.ok(&operator, None, json!({ "op": "take_lock" }))["lock"].as_str().unwrap().to_string();
+        self.ok(&operator, Some(&lock), json!({ "op": "set_mode", "mode": "keyboard" }));
+        self.wait(10.0, &operator, &lock, |s| s["mode"] == "keyboard" && s["lines"]["pressure_ok"] == true);
+        assert_eq!(self.rig.state().coils & DRIVEN_COILS, DRIVEN_COILS, "the rig is driven and pressurised");
+        (operator, lock)
+    }
+
+    /// Waits (bounded) for the rig's own lines to be down: no coil driven, no pressure.
+    fn wait_rig_stopped(&self) {
+        let end = Instant::now() + Duration::from_secs(10);
+        while (self.rig.state().coils & DRIVEN_COILS != 0 || self.rig.state().pressurised) && Instant::now() < end {
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let state = self.rig.state();
+        assert!(state.coils & DRIVEN_COILS == 0 && !state.pressurised, "the rig's lines are down: {state:?}");
     }
 
     /// The first state within `seconds` that satisfies `until`, heartbeating `lock` meanwhile.
@@ -164,8 +192,6 @@ fn the_lock_holder_jogs_the_others_watch_and_any_operator_stops_the_arm() {
     assert!(body["message"].as_str().unwrap().contains("ana"), "{body}");
     let (status, _) = bench.command(&rui, None, json!({ "op": "set_mode", "mode": "keyboard" }));
     assert_eq!(status, 403, "a watcher cannot command");
-    let (status, _) = bench.command("not-an-operator", None, json!({ "op": "emergency_stop" }));
-    assert_eq!(status, 403, "nor can a stranger stop the arm");
 
     bench.ok(&ana, Some(&lock), json!({ "op": "set_mode", "mode": "keyboard" }));
     let start = bench.wait(10.0, &ana, &lock, |s| s["mode"] == "keyboard" && s["lines"]["pressure_ok"] == true);
@@ -312,4 +338,211 @@ fn stopping_the_server_stops_the_loop_and_drops_every_line() {
     assert!(after > requests);
     std::thread::sleep(Duration::from_millis(300));
     assert_eq!(bench.rig.state().requests, after, "the loop is gone");
+}
+
+/// The supervisor's cell when the console names none: the built-in Kraft cell, checked here with
+/// the exact engine at the guard's margin.
+struct Guarded {
+    project: trajeto_app::Project,
+    body: trajeto_scene::PosedBody,
+    margin_mm: f64,
+}
+
+impl Guarded {
+    fn new() -> Self {
+        let cell = trajeto_app::kraft_cell().unwrap();
+        let robot = Robot::builtin("kraft").unwrap();
+        let source: std::sync::Arc<dyn trajeto_io::Source> = std::sync::Arc::new(trajeto_io::Memory::new());
+        let project = trajeto_app::Project::new(source, "kraft", robot, cell);
+        let margin_mm = trajeto_control::SafetyConfig::default().collision_margin_mm;
+        Self { project, body: trajeto_scene::PosedBody::new(), margin_mm }
+    }
+
+    /// The arm at `q_deg` comes within the margin of the cell or itself (the exact engine).
+    fn touches(&mut self, q_deg: [f64; 6]) -> bool {
+        let tests = self.project.automatic_tests();
+        let q = q_deg.map(f64::to_radians);
+        self.project.checker().any_contact_with(
+            &mut self.body,
+            &q,
+            &tests,
+            self.margin_mm,
+            trajeto_scene::Engine::Exact,
+        )
+    }
+
+    /// Samples the rig's true joints until the state satisfies `until` (within `seconds`,
+    /// heartbeating), asserting at each sample that the arm is clear of the cell; the last state.
+    fn watch(&mut self, bench: &Bench, seconds: f64, who: (&str, &str), until: impl Fn(&Value) -> bool) -> Value {
+        let end = Instant::now() + Duration::from_secs_f64(seconds);
+        loop {
+            let q = bench.rig.state().slave_deg;
+            assert!(!self.touches(q), "the rig's arm at {q:?} is within {} mm of the cell", self.margin_mm);
+            bench.command(who.0, Some(who.1), json!({ "op": "heartbeat" }));
+            let state = bench.state();
+            if until(&state) {
+                return state;
+            }
+            assert!(Instant::now() < end, "not within {seconds} s; last state: {state:#}");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    /// After a stop: the rig's arm settles (bounded), clear of the cell.
+    fn settled_clear(&mut self, bench: &Bench) {
+        let end = Instant::now() + Duration::from_secs(10);
+        while bench.rig.state().slave_speed_deg_s.iter().any(|v| v.abs() > 0.1) && Instant::now() < end {
+            let q = bench.rig.state().slave_deg;
+            assert!(!self.touches(q), "the rig's arm at {q:?} came within {} mm of the cell", self.margin_mm);
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let q = bench.rig.state().slave_deg;
+        assert!(!self.touches(q), "the rig's arm rests at {q:?}, within {} mm of the cell", self.margin_mm);
+    }
+}
+
+/// The stop's kind, as the snapshot serialises the reason.
+fn stop_kind(state: &Value) -> &str {
+    state["snapshot"]["stop"]["reason"]["reason"].as_str().unwrap_or("")
+}
+
+#[test]
+fn the_supervisor_guards_the_built_in_kraft_cell() {
+    let dir = root();
+    let bench = Bench::start(dir.path());
+    assert_eq!(bench.state()["cell"], "examples/cells/kraft.toml (built in)");
+}
+
+#[test]
+fn jogging_the_kraft_toward_the_panel_ends_in_a_collision_stop_before_it_touches() {
+    let dir = root();
+    let bench = Bench::start(dir.path());
+    let mut cell = Guarded::new();
+    assert!(!cell.touches(bench.rig.state().slave_deg), "home is clear of the panel");
+    let (ana, lock) = bench.drive("ana");
+    let x0 = bench.state()["snapshot"]["tcp"][0].as_f64().unwrap();
+    // Along +x (world) 10 mm a key press, each step waited for, until the guard stops the arm.
+    let jog = json!({ "op": "jog", "jog": { "space": "cartesian", "axis": 0, "step": 10.0, "frame": "world" } });
+    let mut stopped = None;
+    for _ in 0..40 {
+        let before = bench.state()["snapshot"]["reference_deg"].clone();
+        bench.command(&ana, Some(&lock), jog.clone());
+        let state = cell.watch(&bench, 20.0, (&ana, &lock), |s| {
+            !s["snapshot"]["stop"].is_null() || (s["snapshot"]["reference_deg"] != before && joints_settled(s))
+        });
+        if !state["snapshot"]["stop"].is_null() {
+            stopped = Some(state);
+            break;
+        }
+    }
+    let stopped = stopped.expect("40 steps of 10 mm toward the panel, and no stop");
+    assert_eq!(stop_kind(&stopped), "collision", "{stopped:#}");
+    let x = stopped["snapshot"]["tcp"][0].as_f64().unwrap();
+    assert!(x - x0 > 50.0, "the arm came toward the panel before it stopped: x {x0:.1} → {x:.1}");
+    cell.settled_clear(&bench);
+}
+
+/// The rig's arm has caught up with its reference.
+fn joints_settled(state: &Value) -> bool {
+    (0..6).all(|i| {
+        let reference = state["snapshot"]["reference_deg"][i].as_f64().unwrap();
+        (joint(state, i) - reference).abs() < 0.3
+    })
+}
+
+#[test]
+fn an_automatic_run_through_the_panel_ends_in_a_collision_stop_before_it_touches() {
+    let dir = root();
+    let bench = Bench::start(dir.path());
+    let mut cell = Guarded::new();
+    let (ana, lock) = bench.drive("ana");
+    // From where the arm is, straight in joint space to a pose whose flange is in the panel's
+    // plate (x 897 mm at z 583 mm).
+    let from = bench.rig.state().slave_deg;
+    let to = [0.0, 20.0, -20.0, 0.0, 0.0, 0.0];
+    assert!(cell.touches(to), "the run's end is inside the panel");
+    let points: Vec<[f64; 6]> =
+        (0..=100).map(|k| std::array::from_fn(|i| from[i] + (to[i] - from[i]) * k as f64 / 100.0)).collect();
+    let through = trajeto_plan::trajectory::Trajectory::new(trajeto_plan::trajectory::Header::named("through"), points);
+    through.write_ref(&dir.path().join("through.ref"), trajeto_plan::trajectory::RefStyle::Legacy).unwrap();
+    bench.ok(&ana, Some(&lock), json!({ "op": "run", "tasks": [{ "path": "through.ref" }], "speed_percent": 50 }));
+    let stopped = cell.watch(&bench, 60.0, (&ana, &lock), |s| !s["snapshot"]["stop"].is_null() || !s["run"].is_null());
+    assert_eq!(stop_kind(&stopped), "collision", "{stopped:#}");
+    cell.settled_clear(&bench);
+    let ended = bench.wait(10.0, &ana, &lock, |s| !s["run"].is_null());
+    assert_ne!(ended["run"]["end"]["end"], "completed", "{ended:#}");
+}
+
+#[test]
+fn after_a_thousand_joins_and_leaves_a_client_with_no_operator_stops_the_arm() {
+    let dir = root();
+    let bench = Bench::start(dir.path());
+    let (ana, lock) = bench.drive("ana");
+    let beat = || bench.ok(&ana, Some(&lock), json!({ "op": "heartbeat" }));
+    for k in 0..1000 {
+        let answer = post(bench.address, "/api/cmk/operators", "{}");
+        assert_eq!(answer.status, 200, "join {k}: {}", answer.body);
+        let operator = answer.json()["operator"].as_str().unwrap().to_string();
+        bench.ok(&operator, None, json!({ "op": "leave" }));
+        if k % 50 == 0 {
+            beat();
+        }
+    }
+    bench.wait(5.0, &ana, &lock, |s| s["operators"] == 1);
+    // More joins than the table holds, none leaving: the longest idle make room.
+    let max = CmkConfig::new(IoLink::VirtualRig).max_operators;
+    for k in 0..max + 100 {
+        assert_eq!(post(bench.address, "/api/cmk/operators", "{}").status, 200, "join {k}");
+        if k % 50 == 0 {
+            beat();
+        }
+    }
+    let state = bench.state();
+    assert!(state["operators"].as_u64().unwrap() <= max as u64, "{}", state["operators"]);
+    assert_eq!(state["holder"]["name"], "ana", "the lock holder stays");
+    assert_eq!(bench.rig.state().coils & DRIVEN_COILS, DRIVEN_COILS, "still driven and pressurised");
+
+    // A fresh client, no operator: accepted and acted on, on the rig's own lines.
+    let answer = post(bench.address, "/api/cmk/command", r#"{"op":"emergency_stop"}"#);
+    assert_eq!(answer.status, 200, "{}", answer.body);
+    bench.wait_rig_stopped();
+    let stopped = bench.wait(10.0, &ana, &lock, |s| s["stop"]["emergency"] == true);
+    assert!(stopped["stop"]["text"].as_str().unwrap().contains("operator"), "{stopped:#}");
+    // An unknown operator's stop is accepted too.
+    let answer = post(bench.address, "/api/cmk/command", r#"{"operator":"not-an-operator","op":"emergency_stop"}"#);
+    assert_eq!(answer.status, 200, "{}", answer.body);
+    bench.ok(&ana, Some(&lock), json!({ "op": "reset_emergency" }));
+    bench.wait(10.0, &ana, &lock, |s| s["stop"].is_null());
+}
+
+#[test]
+fn an_operator_lives_while_its_page_socket_is_open_and_goes_with_it() {
+    let dir = root();
+    let lease = Duration::from_millis(500);
+    let bench = Bench::start_with(dir.path(), |cmk| CmkConfig { operator_lease: lease, ..cmk });
+    let page = bench.join("page");
+    let script = bench.join("script");
+    let socket = common::websocket_saying(bench.address, "/api/cmk/ws", &json!({ "operator": page }).to_string());
+    let operators = |state: &Value| state["operators"].as_u64().unwrap();
+    // The script sends nothing: forgotten after its lease; the page, whose socket is open, stays.
+    let end = Instant::now() + Duration::from_secs(10);
+    while operators(&bench.state()) != 1 {
+        assert!(Instant::now() < end, "the script was not forgotten: {}", bench.state());
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let (status, _) = bench.command(&script, None, json!({ "op": "take_lock" }));
+    assert_eq!(status, 403, "a forgotten operator's token is void");
+    let held = Instant::now();
+    while held.elapsed() < 4 * lease {
+        assert_eq!(operators(&bench.state()), 1, "the page's operator stays while its socket is open");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    bench.ok(&page, None, json!({ "op": "take_lock" }));
+    drop(socket);
+    let end = Instant::now() + Duration::from_secs(10);
+    while operators(&bench.state()) != 0 {
+        assert!(Instant::now() < end, "the page's operator outlived its socket: {}", bench.state());
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(bench.state()["holder"].is_null(), "its lock went with it");
 }

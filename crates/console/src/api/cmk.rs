@@ -2,7 +2,13 @@
 //! of the supervisor, the master-arm panel, and the live state (a WebSocket, or one read).
 //!
 //! Every command carries the operator's token; all but taking the lock and the emergency stop
-//! carry the lock's too. The supervisor checks them: the others watch.
+//! carry the lock's too. The supervisor checks them: the others watch. The emergency stop needs
+//! neither: whoever holds the console's token stops the arm, always (an operator's token, when
+//! it names one, is recorded with it).
+//!
+//! An operator lives while a page's WebSocket names it (the page sends `{"operator": TOKEN}`
+//! on it) or for the lease after its last request, and leaves with `{"op": "leave"}` (the page
+//! sends it as it goes): see [`crate::cmk::Operators`].
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -14,7 +20,7 @@ use axum::http::{HeaderMap, HeaderValue, header};
 use axum::response::{IntoResponse, Response};
 use serde::{Deserialize, Serialize};
 use tokio::sync::watch;
-use trajeto_control::access::{LockToken, OperatorToken};
+use trajeto_control::access::{LockToken, OperatorId, OperatorToken};
 use trajeto_control::calibration::{Calibration, CalibrationWizard};
 use trajeto_control::selftest::SelfTestOptions;
 use trajeto_control::state::{GripperAction, Jog, Mode, Velocity};
@@ -125,8 +131,10 @@ pub enum Command {
     StopTrajectory,
     Acknowledge,
     ResetEmergency,
-    /// Any operator, lock or not.
+    /// Anyone with the console's token: operator or not, lock or not.
     EmergencyStop,
+    /// The operator's page goes: forgotten now, with a lock they held.
+    Leave,
     CalibrationStart,
     /// Records the wizard's current step from the A/D voltages.
     CalibrationRecord,
@@ -150,10 +158,11 @@ pub enum Command {
     },
 }
 
-/// A command with the operator's credentials.
+/// A command with the operator's credentials (none needed for the emergency stop).
 #[derive(Debug, Deserialize)]
 pub struct Request {
-    pub operator: String,
+    #[serde(default)]
+    pub operator: Option<String>,
     #[serde(default)]
     pub lock: Option<String>,
     #[serde(flatten)]
@@ -179,12 +188,22 @@ impl Answer {
 /// `POST /api/cmk/command`.
 pub async fn command(State(app): State<App>, Body(request): Body<Request>) -> Result<Json<Answer>, ApiError> {
     let cmk = app.cmk().map_err(|e| app.fail(e))?;
-    let operator = OperatorToken::from_text(&request.operator);
+    let operator = request.operator.as_deref().map(OperatorToken::from_text);
+    if let Command::EmergencyStop = request.command {
+        // Before any check that could refuse it, and on this thread: an atomic store.
+        cmk.supervisor().emergency_stop(operator.as_ref());
+        return Ok(Json(Answer::say("emergency stop")));
+    }
+    let operator = operator.ok_or_else(|| app.fail(ControlError::NotAuthenticated.into()))?;
+    cmk.operator(&operator).map_err(|e| app.fail(e))?;
     let lock = request.lock.as_deref().map(LockToken::from_text);
     let access = cmk.supervisor().access();
-    access.authenticate(&operator).map_err(|e| app.fail(e.into()))?;
     // The panel is async I/O beside the loop; everything else is the supervisor's.
     match &request.command {
+        Command::Leave => {
+            cmk.leave(&operator).map_err(|e| app.fail(e))?;
+            return Ok(Json(Answer::say("you left")));
+        }
         Command::Master { target } => {
             let held = lock.as_ref().ok_or(ControlError::NotHolder).and_then(|l| access.check(l));
             held.map_err(|e| app.fail(e.into()))?;
@@ -229,10 +248,6 @@ fn execute(
         Command::TakeLock => {
             let lock = access.acquire(operator)?;
             Answer { lock: Some(lock.expose().to_string()), ..Answer::say("you hold the control lock") }
-        }
-        Command::EmergencyStop => {
-            supervisor.emergency_stop(Some(operator));
-            Answer::say("emergency stop")
         }
         Command::Heartbeat => {
             access.heartbeat(&held()?)?;
@@ -377,8 +392,8 @@ fn execute(
             put_in_force(app, cmk, &lock, calibration, &path)?;
             Answer::say(format!("calibration from {} in force", app.shown(&path)))
         }
-        Command::Master { .. } | Command::MasterCut { .. } => {
-            return Err(ConsoleError::Internal { what: "the master panel is served apart" });
+        Command::Master { .. } | Command::MasterCut { .. } | Command::EmergencyStop | Command::Leave => {
+            return Err(ConsoleError::Internal { what: "answered before the supervisor's commands" });
         }
     })
 }
@@ -421,12 +436,47 @@ pub async fn socket(
         return Err(app.fail(ConsoleError::CrossOrigin));
     }
     let state = app.cmk().map_err(|e| app.fail(e))?.subscribe();
-    Ok(upgrade.on_upgrade(move |socket| serve_socket(state, socket)))
+    Ok(upgrade.on_upgrade(move |socket| serve_socket(app, state, socket)))
 }
 
-/// Sends each state until the page leaves or the feed stops.
-async fn serve_socket(mut state: watch::Receiver<Arc<str>>, mut socket: WebSocket) {
+/// What a page says on its WebSocket: the operator it is.
+#[derive(Debug, Deserialize)]
+struct Hello {
+    operator: String,
+}
+
+/// The operator a page's socket names, detached when the socket goes.
+struct Attached {
+    app: App,
+    id: Option<OperatorId>,
+}
+
+impl Attached {
+    /// Names `text`'s operator instead of the one before (a page registered again).
+    fn hello(&mut self, text: &str) {
+        let Ok(hello) = serde_json::from_str::<Hello>(text) else { return };
+        self.release();
+        self.id = self.app.cmk().ok().and_then(|cmk| cmk.attach(&OperatorToken::from_text(&hello.operator)));
+    }
+
+    fn release(&mut self) {
+        if let (Some(id), Ok(cmk)) = (self.id.take(), self.app.cmk()) {
+            cmk.detach(id);
+        }
+    }
+}
+
+impl Drop for Attached {
+    fn drop(&mut self) {
+        self.release();
+    }
+}
+
+/// Sends each state until the page leaves or the feed stops; the operator the page names
+/// lives meanwhile.
+async fn serve_socket(app: App, mut state: watch::Receiver<Arc<str>>, mut socket: WebSocket) {
     use axum::extract::ws::Message;
+    let mut attached = Attached { app, id: None };
     loop {
         let text = state.borrow_and_update().clone();
         if !send(&mut socket, &text).await {
@@ -440,6 +490,7 @@ async fn serve_socket(mut state: watch::Receiver<Arc<str>>, mut socket: WebSocke
                 },
                 incoming = socket.recv() => match incoming {
                     Some(Ok(Message::Close(_)) | Err(_)) | None => return,
+                    Some(Ok(Message::Text(text))) => attached.hello(text.as_str()),
                     Some(Ok(_)) => {}
                 },
             }

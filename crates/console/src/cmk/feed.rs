@@ -63,12 +63,23 @@ struct AnimationView {
     tcp: [f64; 6],
 }
 
+/// What the pages name the I/O and the guarded cell by.
+#[derive(Debug)]
+pub struct Names {
+    pub io: String,
+    pub cell: String,
+}
+
 /// The message: `{"type": "cmk", …}`.
 #[derive(Debug, Serialize)]
 struct View<'a> {
     #[serde(rename = "type")]
     kind: &'static str,
     io: &'a str,
+    /// The cell the collision guard checks against.
+    cell: &'a str,
+    /// Operators registered now.
+    operators: usize,
     snapshot: Option<&'a Snapshot>,
     mode: Option<Mode>,
     holder: Option<Holder>,
@@ -104,7 +115,7 @@ fn describe(event: &Event) -> (String, bool) {
             (if report.ok { "self-test passed" } else { "self-test FAILED" }.into(), !report.ok)
         }
         Event::Unreachable => ("the tool cannot reach that: the step was not taken".into(), true),
-        Event::ChannelFault { channel, .. } => (format!("{channel} reads badly; the arm goes on"), true),
+        Event::ChannelFault { channel, .. } => (format!("{channel} is faulty; the arm goes on"), true),
     }
 }
 
@@ -131,7 +142,7 @@ fn note(desk: &mut Desk, event: &TimedEvent) {
     desk.note(EventLine { time_s: event.time_s, text, alarm });
 }
 
-fn encode(supervisor: &Supervisor, desk: &Desk, io: &str) -> Arc<str> {
+fn encode(supervisor: &Supervisor, desk: &Desk, names: &Names) -> Arc<str> {
     let snapshot = supervisor.snapshot();
     let wizard = desk.wizard.as_ref().map(|w| {
         let step = w.current();
@@ -145,7 +156,9 @@ fn encode(supervisor: &Supervisor, desk: &Desk, io: &str) -> Arc<str> {
     });
     let view = View {
         kind: "cmk",
-        io,
+        io: &names.io,
+        cell: &names.cell,
+        operators: desk.operators.len(),
         snapshot: snapshot.as_ref(),
         mode: snapshot.as_ref().map(|s| s.status.mode()),
         holder: supervisor.access().holder(),
@@ -200,9 +213,9 @@ impl Feed {
 pub fn start(
     supervisor: Arc<Supervisor>,
     desk: Arc<Mutex<Desk>>,
-    io: String,
+    names: Names,
 ) -> Result<(watch::Receiver<Arc<str>>, Feed), ControlError> {
-    let first = encode(&supervisor, &lock(&desk), &io);
+    let first = encode(&supervisor, &lock(&desk), &names);
     let (sender, receiver) = watch::channel(first);
     let running = Arc::new(AtomicBool::new(true));
     let flag = running.clone();
@@ -218,7 +231,10 @@ pub fn start(
                 while let Some(event) = supervisor.next_event(Duration::ZERO) {
                     note(&mut lock(&desk), &event);
                 }
-                let text = encode(&supervisor, &lock(&desk), &io);
+                let mut kept = lock(&desk);
+                kept.operators.sweep(supervisor.access());
+                let text = encode(&supervisor, &kept, &names);
+                drop(kept);
                 sender.send_replace(text);
                 std::thread::sleep(PERIOD.saturating_sub(started.elapsed()));
             }

@@ -1,6 +1,7 @@
 //! The supervisor behind the CMK pages: a [`Supervisor`] on the configured I/O (an in-process
-//! virtual rig reached over loopback Modbus TCP, or a device's address), the operators the
-//! pages register, what the console keeps beside the loop (the calibration wizard, the last
+//! virtual rig reached over loopback Modbus TCP, or a device's address) guarding the Kraft in
+//! its cell ([`guard_cell`]), the operators the pages register ([`Operators`]), what the
+//! console keeps beside the loop (the calibration wizard, the last
 //! self-test and run, the recordings under way), and the feed that turns the loop's snapshots
 //! and events into the pages' state.
 //!
@@ -10,15 +11,17 @@
 mod feed;
 mod gamepad;
 mod master;
+mod operators;
 
 use std::collections::VecDeque;
 use std::net::SocketAddr;
+use std::path::Path;
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
 use tokio::sync::watch;
 use trajeto_app::Project;
-use trajeto_control::access::{AccessControl, OperatorToken};
+use trajeto_control::access::{AccessControl, OperatorId, OperatorToken};
 use trajeto_control::calibration::{Calibration, CalibrationWizard};
 use trajeto_control::io::ModbusBoard;
 use trajeto_control::rig::{Rig, RigConfig};
@@ -31,6 +34,7 @@ use trajeto_scene::Cell;
 
 pub use gamepad::{GamepadSettings, velocity_from_axes};
 pub use master::{MasterPanel, MasterTarget};
+pub use operators::Operators;
 
 use crate::config::{CmkConfig, IoLink};
 use crate::error::ConsoleError;
@@ -38,9 +42,6 @@ use crate::tabs::lock;
 
 /// The supervisor drives the Kraft: the arm the CMK was built for.
 const ROBOT: &str = "kraft";
-
-/// Most operators registered in one run (each CMK tab is one).
-const MAX_OPERATORS: usize = 256;
 
 /// Longest an operator's name may be, characters.
 const MAX_NAME_CHARS: usize = 40;
@@ -76,7 +77,7 @@ pub struct Desk {
     pub calibration_file: Option<String>,
     /// Whether the device answers the rig's master-arm registers (unknown until probed).
     pub master_panel: Option<bool>,
-    operators: usize,
+    pub operators: Operators,
 }
 
 impl Desk {
@@ -106,8 +107,9 @@ pub struct Cmk {
 
 impl Cmk {
     /// Starts the rig (for [`IoLink::VirtualRig`]), connects the Modbus driver, starts the
-    /// loop (idle, pressure off) and the feed. `source` is the console's bounded disk.
-    pub fn start(config: &CmkConfig, source: Arc<dyn Source>) -> Result<Self, ConsoleError> {
+    /// loop (idle, pressure off) guarding against `cell` (see [`guard_cell`]) and the feed.
+    /// `source` is the console's bounded disk.
+    pub fn start(config: &CmkConfig, source: Arc<dyn Source>, cell: GuardCell) -> Result<Self, ConsoleError> {
         let robot = Robot::builtin(ROBOT).map_err(ControlError::from)?;
         let (rig, io, io_name) = match config.io {
             IoLink::VirtualRig => {
@@ -118,12 +120,13 @@ impl Cmk {
             }
             IoLink::Modbus(address) => (None, address, format!("modbus://{address}")),
         };
-        let project = Project::new(source, ROBOT, robot.clone(), Cell::empty(ROBOT));
+        let project = Project::new(source, ROBOT, robot.clone(), cell.cell);
         let connection = Connection::new(io, config.request_timeout, project, config.rate_hz);
         let board = ModbusBoard::connect(connection.io, connection.options)?;
         let access = AccessControl::new(config.heartbeat_timeout);
         let calibration = connection.config.calibration;
         let supervisor = Arc::new(Supervisor::start(connection.project, Box::new(board), connection.config, access)?);
+        // Ready for a mode before the pages come (or stopped, and the pages say why).
         supervisor.wait_ready(Duration::from_secs(5)).ok_or(ControlError::NotRunning)?;
         let desk = Arc::new(Mutex::new(Desk {
             events: VecDeque::new(),
@@ -136,9 +139,10 @@ impl Cmk {
             calibration,
             calibration_file: None,
             master_panel: None,
-            operators: 0,
+            operators: Operators::new(config.max_operators, config.operator_lease),
         }));
-        let (state, feed) = feed::start(supervisor.clone(), desk.clone(), io_name.clone())?;
+        let names = feed::Names { io: io_name.clone(), cell: cell.name };
+        let (state, feed) = feed::start(supervisor.clone(), desk.clone(), names)?;
         Ok(Self {
             supervisor,
             robot,
@@ -187,9 +191,6 @@ impl Cmk {
     /// Registers an operator: `name`, or "operador N".
     pub fn add_operator(&self, name: Option<&str>) -> Result<(OperatorToken, String), ConsoleError> {
         let mut desk = self.desk();
-        if desk.operators >= MAX_OPERATORS {
-            return Err(ConsoleError::TooManySessions { max: MAX_OPERATORS });
-        }
         let name = match name.map(str::trim).filter(|n| !n.is_empty()) {
             Some(n) if n.chars().count() > MAX_NAME_CHARS || n.chars().any(char::is_control) => {
                 return Err(ConsoleError::bad_request(format!(
@@ -197,11 +198,35 @@ impl Cmk {
                 )));
             }
             Some(n) => n.to_string(),
-            None => format!("operador {}", desk.operators + 1),
+            None => format!("operador {}", desk.operators.next_number()),
         };
-        let token = self.supervisor.access().add_operator(&name)?;
-        desk.operators += 1;
+        let token = desk.operators.add(self.supervisor.access(), &name)?;
         Ok((token, name))
+    }
+
+    /// The registered operator `token` names (its lease renewed), or refused.
+    pub fn operator(&self, token: &OperatorToken) -> Result<OperatorId, ConsoleError> {
+        let id = self.supervisor.access().authenticate(token)?;
+        self.desk().operators.seen(id);
+        Ok(id)
+    }
+
+    /// A page's WebSocket names `token`'s operator: it lives while the socket is open.
+    pub fn attach(&self, token: &OperatorToken) -> Option<OperatorId> {
+        let id = self.supervisor.access().authenticate(token).ok()?;
+        self.desk().operators.attach(id).then_some(id)
+    }
+
+    /// A WebSocket [`attach`](Self::attach)ed to `id` closed.
+    pub fn detach(&self, id: OperatorId) {
+        self.desk().operators.detach(id);
+    }
+
+    /// The operator leaves: forgotten now, with a lock they held.
+    pub fn leave(&self, token: &OperatorToken) -> Result<(), ConsoleError> {
+        let id = self.supervisor.access().authenticate(token)?;
+        self.desk().operators.remove(self.supervisor.access(), id);
+        Ok(())
     }
 
     /// Stops the feed, the loop (its last write drops every line) and the rig; idempotent.
@@ -220,4 +245,29 @@ impl Drop for Cmk {
     fn drop(&mut self) {
         self.shutdown();
     }
+}
+
+/// The cell the supervisor's collision guard checks against, and its name for the pages.
+#[derive(Debug, Clone)]
+pub struct GuardCell {
+    pub cell: Cell,
+    pub name: String,
+}
+
+/// The console's `cell` (a file inside the root) when it is a Kraft cell (its robot is the
+/// Kraft); otherwise (none, or another robot's cell) the built-in Kraft cell
+/// ([`trajeto_app::kraft_cell`]). `shown` names a file as the pages do.
+pub fn guard_cell(
+    source: &dyn Source,
+    cell: Option<&Path>,
+    shown: impl Fn(&Path) -> String,
+) -> Result<GuardCell, ConsoleError> {
+    if let Some(path) = cell {
+        let loaded = Cell::load_from(source, path)?;
+        if loaded.robot_from(source)?.name() == ROBOT {
+            return Ok(GuardCell { cell: loaded, name: shown(path) });
+        }
+    }
+    let cell = trajeto_app::kraft_cell()?;
+    Ok(GuardCell { cell, name: format!("{} (built in)", trajeto_app::KRAFT_CELL) })
 }

@@ -82,3 +82,29 @@ pub fn get(address: SocketAddr, path: &str) -> Answer {
 pub fn post(address: SocketAddr, path: &str, body: &str) -> Answer {
     request(address, "POST", path, BEARER, Some(body))
 }
+
+/// A WebSocket to `path` that has said `text` (one masked text frame, as a browser sends);
+/// the server's frames are left unread. Dropping the stream closes it.
+pub fn websocket_saying(address: SocketAddr, path: &str, text: &str) -> TcpStream {
+    let mut stream = TcpStream::connect(address).unwrap();
+    stream.set_read_timeout(Some(Duration::from_secs(30))).unwrap();
+    let head = format!(
+        "GET {path} HTTP/1.1\r\nHost: {address}\r\n{BEARER}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n\
+         Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n"
+    );
+    stream.write_all(head.as_bytes()).unwrap();
+    let mut answer = Vec::new();
+    let mut byte = [0u8];
+    while !answer.ends_with(b"\r\n\r\n") {
+        stream.read_exact(&mut byte).unwrap();
+        answer.push(byte[0]);
+    }
+    let answer = String::from_utf8_lossy(&answer);
+    assert!(answer.starts_with("HTTP/1.1 101"), "{answer}");
+    assert!(text.len() < 126, "one short frame");
+    // FIN + text; masked, with a zero mask (the payload goes as it is).
+    let mut frame = vec![0x81, 0x80 | text.len() as u8, 0, 0, 0, 0];
+    frame.extend_from_slice(text.as_bytes());
+    stream.write_all(&frame).unwrap();
+    stream
+}

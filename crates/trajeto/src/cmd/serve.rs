@@ -5,7 +5,9 @@
 //!
 //! The CMK pages always come: without `--io`, on a virtual rig started in process and reached
 //! through the real Modbus driver over loopback, so the demo runs what a cell runs. There is no
-//! `--no-io`: the rig costs a thread or two and the tests need none.
+//! `--no-io`: the rig costs a thread or two and the tests need none. The supervisor's collision
+//! guard checks the Kraft against `--cell` when that is a Kraft cell, otherwise against the
+//! built-in Kraft cell (`examples/cells/kraft.toml`: the gripper and a valve panel).
 
 use std::io::Write;
 use std::net::SocketAddr;
@@ -36,7 +38,10 @@ pub struct ServeArgs {
     open: Vec<PathBuf>,
     #[command(flatten)]
     robot: RobotChoice,
-    /// Cell to use instead of the one a trajectory's header names.
+    /// Cell to use instead of the one a trajectory's header names. A Kraft cell is also what
+    /// the CMK supervisor's collision guard checks against; without one (no --cell, or another
+    /// robot's cell) it guards with the built-in Kraft cell, examples/cells/kraft.toml (the
+    /// gripper and a valve panel). The CMK page names the cell it guards with.
     #[arg(long, value_name = "CELL.toml")]
     cell: Option<PathBuf>,
     /// Read a fixed token from this file (first line) instead of making one for this run.
