@@ -169,6 +169,31 @@ export const scenarios = {
     await leave(page);
   },
 
+  async 'CMK: with the operator table filled first, a fresh page stops the arm'(context, server) {
+    const page = await cmk(context, server);
+    await takeControl(page);
+    await mode(page, 'keyboard', 'teclado');
+    await until(() => text(page, 'pressure'), (t) => t === 'pressão ligada', 'the pressure is up');
+    // A script registers more operators than the table holds, and none of them leaves.
+    const headers = { Authorization: `Bearer ${server.token}`, 'Content-Type': 'application/json' };
+    for (let k = 0; k < 1100; k++) {
+      const answer = await fetch(`${server.base}/api/cmk/operators`, { method: 'POST', headers, body: '{}' });
+      assert.equal(answer.status, 200, `join ${k}: ${await answer.text()}`);
+    }
+    const fresh = await cmk(context, server);
+    await until(() => text(fresh, 'cell'), (t) => /kraft\.toml/.test(t), 'the page names the guarded cell');
+    await fresh.getByTestId('estop').click();
+    await until(() => text(fresh, 'stop-state'), (t) => /EMERGÊNCIA TRAVADA/.test(t), 'the fresh page shows the stop latched');
+    await until(() => text(fresh, 'pressure'), (t) => t === 'pressão desligada', "the rig's pressure is off");
+    assert.match(await text(page, 'stop-state'), /EMERGÊNCIA TRAVADA/, 'the holder sees it too');
+    await shoot(fresh, 'cmk-estop-full-table');
+    await page.getByTestId('estop-reset').click();
+    await until(() => text(page, 'stop-state'), (t) => /nenhuma parada/.test(t), 'the holder resets it');
+    assert.deepEqual(page.errors, []);
+    assert.deepEqual(fresh.errors, []);
+    await leave(page);
+  },
+
   async 'CMK: the self-test fills its table, the master arm leads the slave'(context, server) {
     const page = await cmk(context, server);
     await takeControl(page);

@@ -115,7 +115,7 @@ fn describe(event: &Event) -> (String, bool) {
             (if report.ok { "self-test passed" } else { "self-test FAILED" }.into(), !report.ok)
         }
         Event::Unreachable => ("the tool cannot reach that: the step was not taken".into(), true),
-        Event::ChannelFault { channel, .. } => (format!("{channel} is faulty; the arm goes on"), true),
+        Event::ChannelFault { channel, .. } => (format!("{channel} reads badly; the arm goes on"), true),
     }
 }
 
