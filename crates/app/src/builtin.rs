@@ -15,10 +15,24 @@ use crate::AppError;
 /// The cell file, relative to the source's root.
 pub const KRAFT_CELL: &str = "examples/cells/kraft.toml";
 
+/// Files of the repository embedded in the binary, each with its path from the repository's
+/// root: `embedded!["examples/…", …]` in a crate's `src/` (the paths are read from three
+/// folders up, the workspace's root).
+#[macro_export]
 macro_rules! embedded {
     ($($path:literal),* $(,)?) => {
         [$(($path, include_bytes!(concat!("../../../", $path)) as &[u8])),*]
     };
+}
+
+/// `files` (embedded with [`embedded!`]) laid over `below`, under `root` (where `below` reads
+/// relative paths from: `.` for the current directory, or a bounded disk's root).
+pub fn lay_over(below: Arc<dyn Source>, root: &Path, files: &[(&str, &[u8])]) -> Memory {
+    let mut memory = Memory::over(below);
+    for (path, bytes) in files {
+        memory.insert(root.join(path), bytes.to_vec());
+    }
+    memory
 }
 
 const FILES: [(&str, &[u8]); 13] = embedded![
@@ -40,11 +54,7 @@ const FILES: [(&str, &[u8]); 13] = embedded![
 /// The Kraft cell's files laid over `below`, under `root` (where `below` reads relative
 /// paths from: `.` for the current directory, or a bounded disk's root).
 pub fn kraft_cell_source(below: Arc<dyn Source>, root: &Path) -> Memory {
-    let mut memory = Memory::over(below);
-    for (path, bytes) in FILES {
-        memory.insert(root.join(path), bytes.to_vec());
-    }
-    memory
+    lay_over(below, root, &FILES)
 }
 
 /// The built-in Kraft cell, read from the embedded files alone; its

@@ -406,6 +406,17 @@ fn stop_kind(state: &Value) -> &str {
     state["snapshot"]["stop"]["reason"]["reason"].as_str().unwrap_or("")
 }
 
+/// A collision stop names what would touch: one of the arm's or the gripper's parts, and one
+/// of the panel's (or the arm's own).
+fn assert_names_the_parts(state: &Value) {
+    let parts = &state["snapshot"]["stop"]["reason"]["parts"];
+    let names: Vec<&str> = (0..2).filter_map(|i| parts[i].as_str()).collect();
+    assert_eq!(names.len(), 2, "{parts}");
+    let moving = |n: &str| n.starts_with("link") || n.to_lowercase().contains("garra");
+    assert!(names.iter().any(|n| moving(n)), "a part of the arm or the gripper: {names:?}");
+    assert!(names.iter().all(|n| !n.is_empty()), "{names:?}");
+}
+
 #[test]
 fn the_supervisor_guards_the_built_in_kraft_cell() {
     let dir = root();
@@ -437,6 +448,7 @@ fn jogging_the_kraft_toward_the_panel_ends_in_a_collision_stop_before_it_touches
     }
     let stopped = stopped.expect("40 steps of 10 mm toward the panel, and no stop");
     assert_eq!(stop_kind(&stopped), "collision", "{stopped:#}");
+    assert_names_the_parts(&stopped);
     let x = stopped["snapshot"]["tcp"][0].as_f64().unwrap();
     assert!(x - x0 > 50.0, "the arm came toward the panel before it stopped: x {x0:.1} → {x:.1}");
     cell.settled_clear(&bench);
@@ -468,6 +480,7 @@ fn an_automatic_run_through_the_panel_ends_in_a_collision_stop_before_it_touches
     bench.ok(&ana, Some(&lock), json!({ "op": "run", "tasks": [{ "path": "through.ref" }], "speed_percent": 50 }));
     let stopped = cell.watch(&bench, 60.0, (&ana, &lock), |s| !s["snapshot"]["stop"].is_null() || !s["run"].is_null());
     assert_eq!(stop_kind(&stopped), "collision", "{stopped:#}");
+    assert_names_the_parts(&stopped);
     cell.settled_clear(&bench);
     let ended = bench.wait(10.0, &ana, &lock, |s| !s["run"].is_null());
     assert_ne!(ended["run"]["end"]["end"], "completed", "{ended:#}");

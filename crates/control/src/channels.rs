@@ -154,13 +154,14 @@ impl ChannelMonitor {
         self.history.iter().enumerate().fold(0, |w, (c, h)| if h.bad_since.is_some() { w | 1 << c } else { w })
     }
 
-    /// Judges one sample taken at `time_s`.
-    pub fn check(&mut self, volts: &[f64; ANALOG_INPUTS], time_s: f64) -> Verdict {
+    /// Judges one sample taken at `time_s`, somewhere within the `read_s` the read took (the
+    /// device sampled it at a moment the loop does not know).
+    pub fn check(&mut self, volts: &[f64; ANALOG_INPUTS], time_s: f64, read_s: f64) -> Verdict {
         let mut verdict = Verdict { volts: *volts, values: [0.0; ANALOG_INPUTS], faults: [None; ANALOG_INPUTS] };
         for (c, &v) in volts.iter().enumerate() {
             let (spec, config) = (self.specs[c], self.config);
             let h = &mut self.history[c];
-            let fault = judge(&spec, &config, h, v, time_s);
+            let fault = judge(&spec, &config, h, v, Timing { time_s, read_s });
             match fault {
                 Some(_) => h.bad_since = h.bad_since.or(Some(time_s)),
                 None => h.bad_since = None,
@@ -179,8 +180,16 @@ impl ChannelMonitor {
     }
 }
 
+/// When a sample was taken: at the cycle's start `time_s`, give or take the read's `read_s`.
+#[derive(Debug, Clone, Copy)]
+struct Timing {
+    time_s: f64,
+    read_s: f64,
+}
+
 /// One channel's reading: its fault, if any; `h` keeps the last good value.
-fn judge(spec: &Spec, config: &SafetyConfig, h: &mut History, volts: f64, time_s: f64) -> Option<ChannelFault> {
+fn judge(spec: &Spec, config: &SafetyConfig, h: &mut History, volts: f64, timing: Timing) -> Option<ChannelFault> {
+    let Timing { time_s, read_s } = timing;
     let [lo, hi] = spec.window_v;
     if !(lo..=hi).contains(&volts) {
         return Some(ChannelFault::OutOfRange { volts });
@@ -222,9 +231,11 @@ fn judge(spec: &Spec, config: &SafetyConfig, h: &mut History, volts: f64, time_s
             return None;
         }
         // The scatter about a constant-speed prediction, less what the servo's acceleration
-        // (its top speed within its valve lag) can explain.
+        // (its top speed within its valve lag) and the uncertain moments of the two samples
+        // (each within its read) can explain.
         let acceleration = max_rate / config.valve_lag_s;
-        let residual = ((value - last - h.speed * dt_s).abs() - 0.5 * acceleration * dt_s * dt_s).max(0.0);
+        let explained = 0.5 * acceleration * dt_s * dt_s + 2.0 * h.speed.abs() * read_s;
+        let residual = ((value - last - h.speed * dt_s).abs() - explained).max(0.0);
         h.scatter_sq += NOISE_WEIGHT * (residual * residual - h.scatter_sq);
         h.speed = (value - last) / dt_s;
         let scatter = h.scatter_sq.sqrt();
@@ -438,23 +449,23 @@ mod tests {
     fn a_jump_that_stays_is_a_jump_and_one_that_scatters_is_noise() {
         let (mut m, cal) = monitor();
         for k in 0..10 {
-            assert!(m.check(&volts(&cal, 60.0), 0.01 * k as f64).faults.iter().all(Option::is_none));
+            assert!(m.check(&volts(&cal, 60.0), 0.01 * k as f64, 0.0).faults.iter().all(Option::is_none));
         }
         // Jumps by 30° and stays: held for two cycles, then a jump.
         for t in [0.10, 0.11] {
-            let held = m.check(&volts(&cal, 90.0), t);
+            let held = m.check(&volts(&cal, 90.0), t, 0.0);
             assert!(held.faults[1].is_none());
             assert!((held.values[1] - 60.0).abs() < 1e-9, "the jump is held back: {}", held.values[1]);
         }
-        let judged = m.check(&volts(&cal, 90.0), 0.12);
+        let judged = m.check(&volts(&cal, 90.0), 0.12, 0.0);
         assert!(matches!(judged.faults[1], Some(ChannelFault::Jump { by }) if (by - 30.0).abs() < 1e-6));
 
         let (mut m, cal) = monitor();
         for k in 0..10 {
-            m.check(&volts(&cal, 60.0), 0.01 * k as f64);
+            m.check(&volts(&cal, 60.0), 0.01 * k as f64, 0.0);
         }
-        m.check(&volts(&cal, 90.0), 0.10);
-        let judged = m.check(&volts(&cal, 30.0), 0.11);
+        m.check(&volts(&cal, 90.0), 0.10, 0.0);
+        let judged = m.check(&volts(&cal, 30.0), 0.11, 0.0);
         assert!(matches!(judged.faults[1], Some(ChannelFault::Noise { .. })), "{:?}", judged.faults[1]);
     }
 
@@ -464,7 +475,7 @@ mod tests {
         let mut t = 0.0;
         let mut step = |m: &mut ChannelMonitor, q: f64| {
             t += 0.01;
-            m.check(&volts(&cal, q), t).faults[1]
+            m.check(&volts(&cal, q), t, 0.0).faults[1]
         };
         for _ in 0..10 {
             step(&mut m, 60.0);
@@ -485,7 +496,7 @@ mod tests {
         let (mut m, cal) = monitor();
         let mut v = volts(&cal, 60.0);
         v[6] = -10.0;
-        let verdict = m.check(&v, 0.0);
+        let verdict = m.check(&v, 0.0, 0.0);
         assert!(matches!(verdict.faults[6], Some(ChannelFault::OutOfRange { volts }) if volts == -10.0));
         assert_eq!(m.faulty(), 1 << 6);
     }

@@ -48,7 +48,7 @@ pub struct SafetyConfig {
     /// requests, each within the board's 50 ms timeout).
     pub max_sample_age_ms: f64,
     /// A channel whose readings scatter about a constant-speed prediction by more than this
-    /// (root mean square) is noisy, A/D counts. Default 40 (the converter's own noise is about
+    /// (root mean square) is noisy, A/D counts. Default 20 (the converter's own noise is about
     /// 1.5).
     pub pot_noise_lsb: f64,
     /// The servo model of the follow check (see `channels::Follow`): the MSC's proportional
@@ -84,7 +84,7 @@ impl Default for SafetyConfig {
             pot_range_margin_deg: 10.0,
             pot_jump_deg: 5.0,
             max_sample_age_ms: 120.0,
-            pot_noise_lsb: 40.0,
+            pot_noise_lsb: 20.0,
             servo_gain_per_s: 15.0,
             valve_lag_s: 0.03,
             gripper_speed_percent_s: 60.0,
@@ -404,7 +404,7 @@ impl SafetyLayer {
             return quiet(Some(Measured::raw(inputs, &self.calibration)), None);
         }
         let raw = inputs.analog_counts.map(|c| AD_RANGE.volts(c));
-        let verdict = self.channels.check(&raw, facts.time_s);
+        let verdict = self.channels.check(&raw, facts.time_s, facts.read_ms / 1e3);
         let m = Measured::new(verdict.volts, inputs.digital, &self.calibration);
         if bit(m.digital, di::MASTER_PRESSURE_CUT) {
             return quiet(Some(m), Some(StopReason::EmergencyStop { from: EstopSource::MasterSwitch }));

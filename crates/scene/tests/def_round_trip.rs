@@ -33,7 +33,7 @@ fn describe(o: &Object) -> String {
 #[test]
 fn thesis_and_tool_files_round_trip() {
     let mut count = 0;
-    for dir in ["thesis", "tools"] {
+    for dir in ["thesis", "tools", "kraft"] {
         for path in def_files_in(&examples().join(dir)) {
             count += 1;
             let first = read_def(&path).unwrap();
@@ -55,7 +55,7 @@ fn thesis_and_tool_files_round_trip() {
             assert_eq!(lines(&first), lines(&second), "{}", path.display());
         }
     }
-    assert_eq!(count, 21, "14 thesis files and 7 tool files");
+    assert_eq!(count, 33, "14 thesis files, 12 tool files (the pins and the Kraft's gripper), the Kraft panel's 7");
 }
 
 #[test]

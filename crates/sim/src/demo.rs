@@ -11,13 +11,7 @@ use trajeto_io::{Memory, Source};
 /// The demo's task, relative to the source's root.
 pub const DEMO_TASK: &str = "examples/chapter8/pin_insertion.toml";
 
-macro_rules! embedded {
-    ($($path:literal),* $(,)?) => {
-        [$(($path, include_bytes!(concat!("../../../", $path)) as &[u8])),*]
-    };
-}
-
-const FILES: [(&str, &[u8]); 17] = embedded![
+const FILES: [(&str, &[u8]); 17] = trajeto_app::embedded![
     "examples/chapter8/pin_insertion.toml",
     "examples/cells/simulation3.toml",
     "examples/cells/tools/PINO.DEF",
@@ -40,11 +34,7 @@ const FILES: [(&str, &[u8]); 17] = embedded![
 /// The demo's files laid over `below`, under `root` (where `below` reads relative paths
 /// from: `.` for the current directory, or a bounded disk's root).
 pub fn demo_source(below: Arc<dyn Source>, root: &Path) -> Memory {
-    let mut memory = Memory::over(below);
-    for (path, bytes) in FILES {
-        memory.insert(root.join(path), bytes.to_vec());
-    }
-    memory
+    trajeto_app::lay_over(below, root, &FILES)
 }
 
 /// The demo task's path under `root`.

@@ -124,6 +124,8 @@ fn run_completes_a_planned_trajectory_and_its_recording_reads_back() {
     assert_eq!(j["result"], "completed");
     assert!(j["reason"].is_null());
     assert_eq!(j["points"], 153);
+    // The guard checked against the cell the plan named (the Kraft's gripper and panel).
+    assert!(j["cell"].as_str().is_some_and(|c| c.ends_with("kraft.toml")), "{j}");
     let errors = j["max_tracking_error_deg"].as_array().expect("six errors");
     assert_eq!(errors.len(), 6);
     assert!(errors.iter().all(|e| e.as_f64().is_some_and(|e| e < 6.0)), "{j}");
@@ -178,4 +180,20 @@ fn selftest_and_run_exit_codes_on_a_good_and_a_faulty_rig() {
     let j = json(&o);
     assert_eq!(j["ok"], false);
     assert!(j["reason"].as_str().is_some_and(|r| r.contains("cannot connect")), "{j}");
+}
+
+#[test]
+fn a_run_whose_header_names_no_cell_is_guarded_by_the_built_in_kraft_cell() {
+    use trajeto_plan::trajectory::{Header, RefStyle, Trajectory};
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    let home = [0.0, 60.0, -100.0, 40.0, 0.0, 0.0];
+    let mut nudged = home;
+    nudged[0] = 5.0;
+    let bare = Trajectory::new(Header::named("bare"), vec![home, nudged]);
+    bare.write_ref(&dir.path().join("bare.ref"), RefStyle::Legacy).expect("written");
+    let rig = RigProcess::start(&[]);
+    let o = cli(dir.path(), &["run", "bare.ref", "--speed", "100", "--json"], &rig.url());
+    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
+    let j = json(&o);
+    assert_eq!(j["cell"], "examples/cells/kraft.toml (built in)", "{j}");
 }

@@ -61,7 +61,10 @@ fn checking_from_the_header_gives_the_intervals_of_the_cell_itself() {
         let given = run_in(dir.path(), &["check", "t.ref", "--cell", cell_path.to_str().unwrap(), "--json"], "");
         assert_eq!(alone.status.code(), given.status.code(), "{task}: {}", stderr(&alone));
         let (a, g) = (intervals(&alone), intervals(&given));
-        assert!(!g.is_empty(), "{task}: the cell's contacts are found");
+        // The Kraft's rectangle is planned clear of its cell (the supervisor runs it); every
+        // other task meets its cell, so that the comparison below is not between two nothings.
+        let clear = task.ends_with("kraft_rectangle.toml");
+        assert_eq!(g.is_empty(), clear, "{task}: the cell's contacts are found, or none for a clear task");
         assert_eq!(a, g, "{task}: the header names {cell} whole");
     }
     // Simulation 3's Painel31 contacts, which a header of one slot per role lost.

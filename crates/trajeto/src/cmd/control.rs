@@ -112,13 +112,19 @@ pub struct RunArgs {
     /// The control loop's rate, Hz (1 … 1000).
     #[arg(long, value_name = "HZ", default_value_t = 100.0)]
     rate: f64,
-    /// `{"result", "reason", "points", "max_tracking_error_deg", "duration_s"}`.
+    /// The cell the collision guard checks against, instead of the one the trajectory's header
+    /// names; with neither, the built-in Kraft cell (its gripper before a valve panel).
+    #[arg(long, value_name = "CELL.toml")]
+    cell: Option<PathBuf>,
+    /// `{"result", "reason", "points", "max_tracking_error_deg", "duration_s", "cell"}`.
     #[arg(long)]
     json: bool,
 }
 
 #[derive(Serialize)]
 struct RunJson {
+    /// The cell the run was guarded against.
+    cell: String,
     result: &'static str,
     reason: Option<String>,
     points: usize,
@@ -131,8 +137,16 @@ pub fn run(args: RunArgs, out: &mut Out) -> CliResult<Outcome> {
     let source = Arc::new(Disk::unbounded());
     let trajectory = Trajectory::read_ref_from(source.as_ref(), path)?;
     // The supervisor is the Kraft's: a trajectory that names no robot is taken as one for it.
-    let given = Given { robot: Some("kraft"), needs_cell: true, ..Given::default() };
-    let project = Project::for_trajectory(source, &trajectory, path, given)?;
+    let given = Given { robot: Some("kraft"), cell: args.cell.as_deref(), needs_cell: true, ..Given::default() };
+    let mut project = Project::for_trajectory(source.clone(), &trajectory, path, given)?;
+    // A guard against nothing protects the arm only from itself: without a cell, the Kraft's.
+    let cell = match project.cell_file() {
+        Some(file) => file.display().to_string(),
+        None => {
+            project = Project::for_cell(source, trajeto_app::kraft_cell()?)?;
+            format!("{} (built in)", trajeto_app::KRAFT_CELL)
+        }
+    };
     let connection = args.io.connect(project, args.rate)?;
     let name = path.display().to_string();
     let items = vec![RunItem::new(name, &trajectory, args.gripper)];
@@ -141,6 +155,7 @@ pub fn run(args: RunArgs, out: &mut Out) -> CliResult<Outcome> {
     let result = if completed { "completed" } else { "stopped" };
     if args.json {
         let json = RunJson {
+            cell,
             result,
             reason: summary.end.reason(),
             points: summary.points,
@@ -150,7 +165,7 @@ pub fn run(args: RunArgs, out: &mut Out) -> CliResult<Outcome> {
         writeln!(out, "{}", serde_json::to_string(&json)?)?;
     } else {
         let errors: Vec<String> = summary.max_tracking_error_deg.iter().map(|e| format!("{e:.2}")).collect();
-        writeln!(out, "{result}: {} points in {:.2} s", summary.points, summary.duration_s)?;
+        writeln!(out, "{result}: {} points in {:.2} s (guarded by {cell})", summary.points, summary.duration_s)?;
         if let Some(reason) = summary.end.reason() {
             writeln!(out, "reason: {reason}")?;
         }
