@@ -53,8 +53,8 @@ struct Spec {
     line: Line,
     /// Plausible volts.
     window_v: [f64; 2],
-    /// Fastest the value can change, unit/s; `None`: any step is possible (the knob).
-    max_rate: Option<f64>,
+    /// Fastest the value can change, unit/s.
+    max_rate: f64,
     /// The value wraps around at ± half of this (the gripper's rotation, 360°).
     period: Option<f64>,
     /// One A/D count in the value's unit.
@@ -62,7 +62,7 @@ struct Spec {
 }
 
 impl Spec {
-    fn new(line: Line, lo: f64, hi: f64, margin: f64, max_rate: Option<f64>) -> Self {
+    fn new(line: Line, lo: f64, hi: f64, margin: f64, max_rate: f64) -> Self {
         let (a, b) = (line.volts(lo - margin), line.volts(hi + margin));
         let lsb = AD_RANGE.lsb_v() / line.slope().abs();
         Self { line, window_v: [a.min(b), a.max(b)], max_rate, period: None, lsb }
@@ -74,11 +74,11 @@ fn specs(robot: &Robot, calibration: &Calibration, config: &SafetyConfig) -> [Sp
     let m = config.pot_range_margin_deg;
     let joint = |i: usize, line: Line| {
         let j = &robot.joints()[i];
-        Spec::new(line, j.min_rad.to_degrees(), j.max_rad.to_degrees(), m, Some(j.max_speed_rad_s.to_degrees()))
+        Spec::new(line, j.min_rad.to_degrees(), j.max_rad.to_degrees(), m, j.max_speed_rad_s.to_degrees())
     };
-    let gripper_rate = Some(config.gripper_speed_percent_s);
+    let gripper_rate = config.gripper_speed_percent_s;
     // The rotation's potentiometer turns without end: its reading wraps at ±180°.
-    let mut rotation = Spec::new(calibration.rotation, -180.0, 180.0, 0.0, Some(config.rotation_speed_deg_s));
+    let mut rotation = Spec::new(calibration.rotation, -180.0, 180.0, 0.0, config.rotation_speed_deg_s);
     rotation.window_v = [0.0, 10.0];
     rotation.period = Some(360.0);
     std::array::from_fn(|c| match c {
@@ -87,8 +87,11 @@ fn specs(robot: &Robot, calibration: &Calibration, config: &SafetyConfig) -> [Sp
         ai::SLAVE_ROTATION => rotation,
         ai::MASTER_GRIPPER => Spec::new(calibration.gripper.master, 0.0, 100.0, m, gripper_rate),
         ai::MASTER_ROTATION => {
+            // A rate over the converter's whole span: any voltage is in range, and a hand
+            // swings the spring-centred knob from end to end in a tenth of a second.
             let rate = calibration.rotation_rate;
-            Spec { window_v: [f64::NEG_INFINITY, f64::INFINITY], ..Spec::new(rate, -90.0, 90.0, 0.0, None) }
+            let swing = 20.0 * rate.at[1].abs();
+            Spec { window_v: [f64::NEG_INFINITY, f64::INFINITY], ..Spec::new(rate, -90.0, 90.0, 0.0, swing) }
         }
         c => joint(c - 8, calibration.joints[c - 8].master),
     })
@@ -204,44 +207,43 @@ fn judge(spec: &Spec, config: &SafetyConfig, h: &mut History, volts: f64, timing
         None => raw,
     };
     let dt_s = (time_s - last_s).max(1e-6);
-    if let Some(max_rate) = spec.max_rate {
-        // A step beyond twice the top speed and a margin: hold it back for a cycle.
-        let allowed = 2.0 * max_rate * dt_s + config.pot_jump_deg;
-        let far = (value - last).abs() > allowed;
-        if let Some((held, agreed)) = h.pending.take() {
-            if far {
-                // Readings after a jump agree but for the motion and the converter's noise.
-                let agree = 2.0 * max_rate * dt_s + config.pot_noise_lsb * spec.lsb;
-                if (value - held).abs() > agree {
-                    return Some(ChannelFault::Noise { scatter: (value - held).abs() });
-                }
-                if agreed + 1 < JUMP_CONFIRMATIONS {
-                    h.pending = Some((value, agreed + 1));
-                    return None;
-                }
-                return Some(ChannelFault::Jump { by: value - last });
+    let max_rate = spec.max_rate;
+    // A step beyond twice the top speed and a margin: hold it back and judge it by the next.
+    let allowed = 2.0 * max_rate * dt_s + config.pot_jump_deg;
+    let far = (value - last).abs() > allowed;
+    if let Some((held, agreed)) = h.pending.take() {
+        if far {
+            // Readings after a jump agree but for the motion and the converter's noise.
+            let agree = 2.0 * max_rate * dt_s + config.pot_noise_lsb * spec.lsb;
+            if (value - held).abs() > agree {
+                return Some(ChannelFault::Noise { scatter: (value - held).abs() });
             }
-            let again = h.last_spike_s.is_some_and(|s| time_s - s < SPIKE_WINDOW_S);
-            h.last_spike_s = Some(time_s);
-            if again {
-                return Some(ChannelFault::Noise { scatter: (held - last).abs() });
+            if agreed + 1 < JUMP_CONFIRMATIONS {
+                h.pending = Some((value, agreed + 1));
+                return None;
             }
-        } else if far {
-            h.pending = Some((value, 0));
-            return None;
+            return Some(ChannelFault::Jump { by: value - last });
         }
-        // The scatter about a constant-speed prediction, less what the servo's acceleration
-        // (its top speed within its valve lag) and the uncertain moments of the two samples
-        // (each within its read) can explain.
-        let acceleration = max_rate / config.valve_lag_s;
-        let explained = 0.5 * acceleration * dt_s * dt_s + 2.0 * h.speed.abs() * read_s;
-        let residual = ((value - last - h.speed * dt_s).abs() - explained).max(0.0);
-        h.scatter_sq += NOISE_WEIGHT * (residual * residual - h.scatter_sq);
-        h.speed = (value - last) / dt_s;
-        let scatter = h.scatter_sq.sqrt();
-        if scatter > config.pot_noise_lsb * spec.lsb {
-            return Some(ChannelFault::Noise { scatter });
+        let again = h.last_spike_s.is_some_and(|s| time_s - s < SPIKE_WINDOW_S);
+        h.last_spike_s = Some(time_s);
+        if again {
+            return Some(ChannelFault::Noise { scatter: (held - last).abs() });
         }
+    } else if far {
+        h.pending = Some((value, 0));
+        return None;
+    }
+    // The scatter about a constant-speed prediction, less what the servo's acceleration
+    // (its top speed within its valve lag) and the uncertain moments of the two samples
+    // (each within its read) can explain.
+    let acceleration = max_rate / config.valve_lag_s;
+    let explained = 0.5 * acceleration * dt_s * dt_s + 2.0 * h.speed.abs() * read_s;
+    let residual = ((value - last - h.speed * dt_s).abs() - explained).max(0.0);
+    h.scatter_sq += NOISE_WEIGHT * (residual * residual - h.scatter_sq);
+    h.speed = (value - last) / dt_s;
+    let scatter = h.scatter_sq.sqrt();
+    if scatter > config.pot_noise_lsb * spec.lsb {
+        return Some(ChannelFault::Noise { scatter });
     }
     h.good = Some((value, volts, time_s));
     None

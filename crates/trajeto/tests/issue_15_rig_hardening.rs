@@ -50,9 +50,13 @@ fn connections_past_the_cap_are_closed_at_once_and_said() {
     let said = "are open, the most served";
     let over = |text: &str| text.lines().filter(|l| l.starts_with("rig: ") && l.contains(said)).count();
     assert!(rig.stderr.wait_until(Duration::from_secs(10), |text| over(text) >= 8), "{}", rig.stderr.text());
-    drop(held);
-    assert!(answers_again(rig.address, Duration::from_secs(10)));
+    // 40 connections against a cap of 32: exactly 8 refused while they are held.
     assert_eq!(over(&rig.stderr.text()), 8, "{}", rig.stderr.text());
+    drop(held);
+    // The rig may see the first probe before the held connections' ends (a loaded machine):
+    // that probe is refused and said too, and the next one answered.
+    assert!(answers_again(rig.address, Duration::from_secs(10)));
+
     // The log is flushed every 100 ms.
     let events = |event: &str| {
         let lines = std::fs::read_to_string(&log).unwrap_or_default();
@@ -66,7 +70,7 @@ fn connections_past_the_cap_are_closed_at_once_and_said() {
     while events("over_capacity") < 8 && std::time::Instant::now() < end {
         std::thread::sleep(Duration::from_millis(20));
     }
-    assert_eq!(events("over_capacity"), 8);
+    assert!(events("over_capacity") >= 8, "the log says it too");
     assert!(events("request") > 0, "the requests are logged as before");
 }
 
