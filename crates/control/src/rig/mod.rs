@@ -10,7 +10,7 @@
 //!
 //! As a module with connection-loss detection, the rig fails safe: only the controlling
 //! master's output writes feed its watchdog, and the controller's connection closing drops
-//! every coil ([`service`]). Its server survives what clients do to it ([`server`], [`frame`]).
+//! every coil (`service.rs`). Its server survives what clients do to it (`server.rs`, `frame.rs`).
 
 mod fault;
 mod frame;
