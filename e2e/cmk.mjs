@@ -46,7 +46,12 @@ async function takeControl(page) {
 
 async function mode(page, name, shown) {
   await page.getByTestId(`mode-${name}`).click();
-  await until(() => text(page, 'mode'), (t) => t === `modo ${shown}`, `mode ${shown}`);
+  try {
+    await until(() => text(page, 'mode'), (t) => t === `modo ${shown}`, `mode ${shown}`);
+  } catch (e) {
+    // A refusal or a stop says why in the event log: the failure carries it.
+    throw new Error(`${e.message}; events: ${await text(page, 'events')}; message: ${await page.locator('#message').innerText()}`);
+  }
 }
 
 async function leave(page) {

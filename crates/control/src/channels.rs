@@ -24,8 +24,13 @@ const CHECKED_CYCLES: u32 = 5;
 const JUMP_CONFIRMATIONS: u8 = 2;
 /// A lone spike is forgiven; two within this time are noise, s.
 const SPIKE_WINDOW_S: f64 = 1.0;
-/// Weight of the newest residual in the noise estimate.
-const NOISE_WEIGHT: f64 = 0.2;
+/// A channel is noisy when this many of its last eight readings stray from the
+/// prediction by more than the noise limit: one late sample (a loaded machine, a device that
+/// answers with an older conversion) is not noise, a channel that keeps scattering is.
+const NOISE_OUTLIERS: u32 = 4;
+/// The speed the prediction uses is measured over at least this long, s (two readings a few
+/// microseconds apart give a speed that is all noise).
+const SPEED_BASELINE_S: f64 = 0.002;
 /// A reference that moves less than this share of the follow check's least motion is still.
 const STILL_SHARE: f64 = 0.5;
 /// The model's offset is learnt with these time constants while the reference is still: quickly
@@ -104,8 +109,8 @@ struct History {
     good: Option<(f64, f64, f64)>,
     /// The speed between the two last good values, unit/s.
     speed: f64,
-    /// Mean square residual of the noise estimate, unit².
-    scatter_sq: f64,
+    /// Which of the last readings strayed from the prediction (bit 0 the newest).
+    outliers: u8,
     /// A reading held back as a possible jump, and how many readings since agreed with it.
     pending: Option<(f64, u8)>,
     last_spike_s: Option<f64>,
@@ -239,11 +244,13 @@ fn judge(spec: &Spec, config: &SafetyConfig, h: &mut History, volts: f64, timing
     let acceleration = max_rate / config.valve_lag_s;
     let explained = 0.5 * acceleration * dt_s * dt_s + 2.0 * h.speed.abs() * read_s;
     let residual = ((value - last - h.speed * dt_s).abs() - explained).max(0.0);
-    h.scatter_sq += NOISE_WEIGHT * (residual * residual - h.scatter_sq);
-    h.speed = (value - last) / dt_s;
-    let scatter = h.scatter_sq.sqrt();
-    if scatter > config.pot_noise_lsb * spec.lsb {
-        return Some(ChannelFault::Noise { scatter });
+    let strays = residual > config.pot_noise_lsb * spec.lsb;
+    h.outliers = (h.outliers << 1) | u8::from(strays);
+    if strays && h.outliers.count_ones() >= NOISE_OUTLIERS {
+        return Some(ChannelFault::Noise { scatter: residual });
+    }
+    if dt_s >= SPEED_BASELINE_S {
+        h.speed = ((value - last) / dt_s).clamp(-max_rate, max_rate);
     }
     h.good = Some((value, volts, time_s));
     None
@@ -487,6 +494,10 @@ mod tests {
         assert_eq!(step(&mut m, 60.0), None);
         assert_eq!(step(&mut m, 95.0), None);
         assert!(matches!(step(&mut m, 60.0), Some(ChannelFault::Noise { .. })), "a second spike within a second");
+        // One late reading that catches up by 2° is not noise.
+        let (mut m, _) = monitor();
+        let late = (0..20).find_map(|k| step(&mut m, if k < 10 { 60.0 } else { 62.0 }));
+        assert_eq!(late, None);
         // Scatter of ±2° every sample, below the jump allowance: noise.
         let (mut m, _) = monitor();
         let found = (0..20).find_map(|k| step(&mut m, 60.0 + if k % 2 == 0 { 2.0 } else { -2.0 }));
