@@ -44,14 +44,19 @@ async function takeControl(page) {
   await until(() => text(page, 'stop-state'), (t) => /nenhuma parada/.test(t), 'no stop in force');
 }
 
-async function mode(page, name, shown) {
-  await page.getByTestId(`mode-${name}`).click();
+/// Waits for `waiting`; a failure carries what the page said meanwhile (a refusal or a stop says
+/// why in the event log and the message line).
+async function explained(page, waiting) {
   try {
-    await until(() => text(page, 'mode'), (t) => t === `modo ${shown}`, `mode ${shown}`);
+    return await waiting;
   } catch (e) {
-    // A refusal or a stop says why in the event log: the failure carries it.
     throw new Error(`${e.message}; events: ${await text(page, 'events')}; message: ${await page.locator('#message').innerText()}`);
   }
+}
+
+async function mode(page, name, shown) {
+  await page.getByTestId(`mode-${name}`).click();
+  await explained(page, until(() => text(page, 'mode'), (t) => t === `modo ${shown}`, `mode ${shown}`));
 }
 
 async function leave(page) {
@@ -209,7 +214,8 @@ export const scenarios = {
     // may have moved the slave away from it), as an operator would.
     await page.click('#master-from-slave');
     await page.getByTestId('master-send').click();
-    await until(async () => [await master(page), await slave(page)], ([m, q]) => near(m, q, 1), 'the master is where the slave is', 20_000);
+    const aligned = until(async () => [await master(page), await slave(page)], ([m, q]) => near(m, q, 1), 'the master is where the slave is', 20_000);
+    await explained(page, aligned);
     await mode(page, 'master_slave', 'mestre-escravo');
     const before = await slave(page);
     const target = before[0] + 6;

@@ -20,6 +20,8 @@ use crate::state::ChannelFault;
 /// Cycles in a row in which every slave channel read cleanly before a mode may start (a noisy
 /// channel shows within two or three).
 const CHECKED_CYCLES: u32 = 5;
+/// A channel that read badly is bad until it has read well for this long, s.
+const HEALTHY_AFTER_S: f64 = 1.0;
 /// Readings that must agree with a held-back one before it is a jump rather than noise.
 const JUMP_CONFIRMATIONS: u8 = 2;
 /// A lone spike is forgiven; two within this time are noise, s.
@@ -114,8 +116,10 @@ struct History {
     /// A reading held back as a possible jump, and how many readings since agreed with it.
     pending: Option<(f64, u8)>,
     last_spike_s: Option<f64>,
-    /// When the channel last read badly.
-    bad_since: Option<f64>,
+    /// When the channel last read badly, and whether it is still bad: it has not read well for
+    /// [`HEALTHY_AFTER_S`] since (a noisy channel has good readings between its bad ones).
+    last_bad_s: Option<f64>,
+    bad: bool,
 }
 
 /// The plausibility checks of every channel.
@@ -159,7 +163,7 @@ impl ChannelMonitor {
 
     /// The channels that read badly now, as bits.
     pub fn faulty(&self) -> u16 {
-        self.history.iter().enumerate().fold(0, |w, (c, h)| if h.bad_since.is_some() { w | 1 << c } else { w })
+        self.history.iter().enumerate().fold(0, |w, (c, h)| if h.bad { w | 1 << c } else { w })
     }
 
     /// Judges one sample taken at `time_s`, somewhere within the `read_s` the read took (the
@@ -170,10 +174,10 @@ impl ChannelMonitor {
             let (spec, config) = (self.specs[c], self.config);
             let h = &mut self.history[c];
             let fault = judge(&spec, &config, h, v, Timing { time_s, read_s });
-            match fault {
-                Some(_) => h.bad_since = h.bad_since.or(Some(time_s)),
-                None => h.bad_since = None,
+            if fault.is_some() {
+                h.last_bad_s = Some(time_s);
             }
+            h.bad = h.last_bad_s.is_some_and(|t| time_s - t < HEALTHY_AFTER_S);
             if let Some((value, good_volts, _)) = h.good {
                 verdict.values[c] = value;
                 verdict.volts[c] = good_volts;
