@@ -135,7 +135,7 @@ export const scenarios = {
     await mode(page, 'space_mouse', 'space mouse');
     const before = await tcp(page);
     await page.evaluate(() => { window.testPad.axes = [0.8, 0, 0, 0]; });
-    const moved = await until(() => tcp(page), (p) => p[0] - before[0] > 10, 'the tool moved 10 mm along +x', 20_000);
+    const moved = await explained(page, until(() => tcp(page), (p) => p[0] - before[0] > 10, 'the tool moved 10 mm along +x', 20_000));
     const drift = Math.abs(moved[1] - before[1]) + Math.abs(moved[2] - before[2]);
     assert.ok(drift < moved[0] - before[0], `mostly along x: ${before} → ${moved}`);
     await page.evaluate(() => { window.testPad.axes = [0, 0, 0, 0]; });
@@ -208,7 +208,7 @@ export const scenarios = {
     const page = await cmk(context, server);
     await takeControl(page);
     await page.getByTestId('self-test').click();
-    await until(() => text(page, 'self-test-result'), (t) => t === 'aprovado', 'the self-test passed', 30_000);
+    await explained(page, until(() => text(page, 'self-test-result'), (t) => t === 'aprovado', 'the self-test passed', 30_000));
     assert.equal(await page.locator('#self-test-table td.ok').count(), 32, '16 A/D channels and 16 lines ok');
     // The master is brought to where the slave is before it takes over (an earlier scenario
     // may have moved the slave away from it), as an operator would.
@@ -221,7 +221,7 @@ export const scenarios = {
     const target = before[0] + 6;
     await page.locator('#master-value-0').fill(String(target));
     await page.getByTestId('master-send').click();
-    await until(() => slave(page), (q) => Math.abs(q[0] - target) < 1, 'the slave follows the master to J1 + 6°', 20_000);
+    await explained(page, until(() => slave(page), (q) => Math.abs(q[0] - target) < 1, 'the slave follows the master to J1 + 6°', 20_000));
     assert.equal(await text(page, 'progress'), 'mestre-escravo: o escravo segue o mestre');
     await shoot(page, 'cmk-master-selftest');
     // A master left 15° away does not take the slave with a jump: the slave holds, and the page
@@ -230,14 +230,14 @@ export const scenarios = {
     const held = await slave(page);
     await page.locator('#master-value-0').fill(String(held[0] + 15));
     await page.getByTestId('master-send').click();
-    await until(() => master(page), (m) => Math.abs(m[0] - (held[0] + 15)) < 1, 'the master is 15° away');
+    await explained(page, until(() => master(page), (m) => Math.abs(m[0] - (held[0] + 15)) < 1, 'the master is 15° away'));
     await mode(page, 'master_slave', 'mestre-escravo');
-    await until(() => text(page, 'progress'), (t) => /alinhe o mestre/.test(t), 'the page asks to align the master');
+    await explained(page, until(() => text(page, 'progress'), (t) => /alinhe o mestre/.test(t), 'the page asks to align the master'));
     await sleep(1000);
     assert.ok(Math.abs((await slave(page))[0] - held[0]) < 1, 'the slave held');
     await page.click('#master-from-slave');
     await page.getByTestId('master-send').click();
-    await until(() => text(page, 'progress'), (t) => /segue o mestre/.test(t), 'aligned, the slave follows');
+    await explained(page, until(() => text(page, 'progress'), (t) => /segue o mestre/.test(t), 'aligned, the slave follows'));
     assert.deepEqual(page.errors, []);
     await leave(page);
   },

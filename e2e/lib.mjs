@@ -21,10 +21,16 @@ export function scratchRoot() {
   return root;
 }
 
+/// The Modbus answer timeout of the tests' supervisor, ms: the browser, the server, its loop and
+/// its rig share two cores with the test's own page floods, and a late-scheduled thread must not
+/// pass for a cut cable (the default, 50 ms, is for a cell's own computer).
+const IO_TIMEOUT_MS = '200';
+
 /// `trajeto serve --bind 127.0.0.1:0 …`; resolves with its address once it printed it.
 export function startConsole(args = [], root = scratchRoot()) {
   return new Promise((resolvePromise, reject) => {
-    const child = spawn(BINARY, ['serve', '--bind', '127.0.0.1:0', '--root', root, ...args], {
+    const all = ['serve', '--bind', '127.0.0.1:0', '--root', root, '--io-timeout-ms', IO_TIMEOUT_MS, ...args];
+    const child = spawn(BINARY, all, {
       stdio: ['ignore', 'pipe', 'pipe'],
     });
     // However this process ends, the console it started ends with it.

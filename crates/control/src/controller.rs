@@ -425,6 +425,7 @@ impl Controller {
             stop: self.safety.stop(),
             faulty_channels: self.safety.faulty_channels(),
             sensors_checked: self.safety.channels_checked(),
+            settled: self.safety.settled(),
             dropped_records: self.dropped_records,
             dropped_events: self.dropped_events,
         }

@@ -394,6 +394,9 @@ pub struct Snapshot {
     pub faulty_channels: u16,
     /// Every channel has been read well enough to judge: a mode may start.
     pub sensors_checked: bool,
+    /// The servos settled under pressure (the follow check is armed); until then the computer's
+    /// modes hold the arm still.
+    pub settled: bool,
     /// Records the recorder could not take (it fell behind), since recording started.
     pub dropped_records: u64,
     /// Events nobody read in time, dropped.

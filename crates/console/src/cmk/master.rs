@@ -58,10 +58,10 @@ const NOT_A_RIG: ConsoleError =
     ConsoleError::MasterPanel { problem: "the device is not the virtual rig: move the real master by hand" };
 
 impl MasterPanel {
-    /// The device at `address`, each request within `timeout` (and never less than 250 ms:
-    /// the panel is not in the loop, and a busy machine should not fail it).
+    /// The device at `address`, each request within `timeout` (and never less than a second:
+    /// the panel is a hand's control, not in the loop, and a busy machine should not fail it).
     pub fn new(address: SocketAddr, timeout: Duration) -> Self {
-        Self { address, timeout: timeout.max(Duration::from_millis(250)) }
+        Self { address, timeout: timeout.max(Duration::from_secs(1)) }
     }
 
     async fn within<T>(
