@@ -61,10 +61,10 @@ pub struct SafetyConfig {
     /// The gripper rotation's top speed, deg/s. Default 90.
     pub rotation_speed_deg_s: f64,
     /// The follow check looks at motions the model predicts of at least this, deg (the gripper:
-    /// five times this, in %). Default 0.6.
+    /// five times this, in %). Default 1.
     pub follow_min_motion_deg: f64,
     /// A reading that moves less than this share of what the model predicts (or against it)
-    /// does not follow its command. Default 0.3 (a servo three times slower than its model
+    /// does not follow its command. Default 0.25 (a servo four times slower than its model
     /// still passes).
     pub follow_ratio: f64,
     /// After the pressure comes on, the modes hold the arm still this long while the follow
@@ -89,8 +89,8 @@ impl Default for SafetyConfig {
             valve_lag_s: 0.03,
             gripper_speed_percent_s: 60.0,
             rotation_speed_deg_s: 90.0,
-            follow_min_motion_deg: 0.6,
-            follow_ratio: 0.3,
+            follow_min_motion_deg: 1.0,
+            follow_ratio: 0.25,
             settle_s: 0.3,
         }
     }
