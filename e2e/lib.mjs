@@ -59,14 +59,16 @@ export function stopConsole(console_) {
   console_.child.kill('SIGTERM');
 }
 
-/// Headless chromium as this machine runs it (no GPU: WebGL through SwiftShader).
-export function launch() {
+/// Headless chromium as this machine runs it (no GPU: WebGL through SwiftShader), its pages
+/// in `locale`'s language (the suite reads English; a scenario of its own reads Portuguese).
+export function launch(locale = 'en-US') {
   mkdirSync(ARTIFACTS, { recursive: true });
   const userDataDir = mkdtempSync(join(tmpdir(), 'trajeto-chromium-'));
   return chromium.launchPersistentContext(userDataDir, {
     executablePath: CHROMIUM,
     headless: true,
     viewport: { width: 1280, height: 800 },
+    locale,
     acceptDownloads: true,
     args: [
       '--no-sandbox',

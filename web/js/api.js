@@ -1,10 +1,14 @@
-// The console's HTTP API and WebSocket, for every page. Errors carry the server's message.
+// The console's HTTP API and WebSocket, for every page. Errors carry the server's `kind`, its
+// `params` (what the catalogue words them with) and its English sentence.
+
+import { errorText, languageSwitch, translate } from './i18n.js';
 
 export class ApiError extends Error {
-  constructor(status, kind, message) {
+  constructor(status, kind, message, params = {}) {
     super(message);
     this.status = status;
     this.kind = kind;
+    this.params = params;
   }
 }
 
@@ -18,7 +22,8 @@ async function call(method, path, body) {
   try {
     response = await fetch(path, options);
   } catch (e) {
-    throw new ApiError(0, 'network', `the console does not answer (${e.message}): is trajeto serve still running?`);
+    const detail = e.message;
+    throw new ApiError(0, 'network', `the console does not answer (${detail}): is trajeto serve still running?`, { detail });
   }
   const text = await response.text();
   let data = null;
@@ -29,7 +34,7 @@ async function call(method, path, body) {
   }
   if (!response.ok) {
     const message = (data && data.message) || `HTTP ${response.status}`;
-    throw new ApiError(response.status, (data && data.kind) || 'error', message);
+    throw new ApiError(response.status, (data && data.kind) || 'error', message, (data && data.params) || {});
   }
   return data;
 }
@@ -69,7 +74,7 @@ export async function tabSession(openTrajectory = false) {
 
 /// Starts over with a new session when the server no longer knows this one.
 export function sessionLost(error) {
-  if (error instanceof ApiError && error.status === 404 && /no such session/.test(error.message)) {
+  if (error instanceof ApiError && error.kind === 'no_session') {
     rewriteUrl({ session: null });
     location.reload();
     return true;
@@ -109,8 +114,11 @@ export function stream(path, handlers, onStatus = () => {}) {
   open();
 }
 
-/// The navigation bar's links carry the tab's session.
+/// The navigation bar's links carry the tab's session; the page's static text is put in its
+/// language, and the header gets the language switch.
 export function navigation(id) {
+  translate();
+  languageSwitch();
   for (const a of document.querySelectorAll('nav a[data-page]')) {
     const page = a.dataset.page;
     a.href = id && page !== 'index' ? `${page}.html?session=${id}` : `${page}.html`;
@@ -133,7 +141,7 @@ export async function attempt(work) {
   try {
     return await work();
   } catch (e) {
-    if (!sessionLost(e)) say(e.message, true);
+    if (!sessionLost(e)) say(errorText(e), true);
     return undefined;
   }
 }

@@ -1,0 +1,20 @@
+// What every page builds its markup with. Text from the server or from a file (a name, a
+// path, a message) never becomes markup: it goes in as a text node, or through `escape` in
+// the few templates that build rows of a table.
+
+const ENTITIES = { '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;', "'": '&#39;' };
+
+/// `text` safe inside an element or a quoted attribute.
+export const escape = (text) => String(text).replace(/[&<>"']/g, (c) => ENTITIES[c]);
+
+/// A new element: `el('td', { class: 'name', title: … }, child, …)`; children are nodes or
+/// text (never parsed as markup), attributes are set as they are.
+export function el(tag, attributes = {}, ...children) {
+  const element = document.createElement(tag);
+  for (const [name, value] of Object.entries(attributes)) {
+    if (value === false || value === null || value === undefined) continue;
+    element.setAttribute(name, value === true ? '' : String(value));
+  }
+  element.append(...children.flat().filter((c) => c !== null && c !== undefined).map((c) => (c instanceof Node ? c : String(c))));
+  return element;
+}

@@ -1,0 +1,4 @@
+// The cmk page's strings (see catalogue.js).
+
+export default {
+};

@@ -1,0 +1,4 @@
+// The obstaculo page's strings (see catalogue.js).
+
+export default {
+};

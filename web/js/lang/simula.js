@@ -1,0 +1,4 @@
+// The simula page's strings (see catalogue.js).
+
+export default {
+};

@@ -1,0 +1,4 @@
+// The sistema page's strings (see catalogue.js).
+
+export default {
+};

@@ -1,0 +1,4 @@
+// The trajeto page's strings (see catalogue.js).
+
+export default {
+};
