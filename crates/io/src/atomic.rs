@@ -105,6 +105,37 @@ impl Staged {
         }
     }
 
+    /// True for a device or stream, written in place (it cannot be put back).
+    pub(crate) fn in_place(&self) -> bool {
+        matches!(self, Staged::InPlace { .. })
+    }
+
+    /// What to put back if this output has to be undone after it is in place: the file it
+    /// replaces, kept beside it under a temporary name (a hard link, or a copy where links
+    /// are refused), or nothing for a new file (undoing removes it).
+    pub(crate) fn keep_old(&self) -> Result<Kept, FileError> {
+        let Staged::Temporary { destination, shown, .. } = self else {
+            return Ok(Kept { destination: PathBuf::new(), old: None });
+        };
+        let err = |e| FileError::write(shown, e);
+        if !destination.exists() {
+            return Ok(Kept { destination: destination.clone(), old: None });
+        }
+        let name = destination.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let prefix = format!(".{name}{TEMPORARY_MARK}{}-", std::process::id());
+        let old = tempfile::Builder::new()
+            .prefix(&prefix)
+            .suffix(".tmp")
+            .tempfile_in(parent_dir(destination))
+            .map_err(|e| err(without_temporary_name(e)))?
+            .into_temp_path();
+        std::fs::remove_file(&old).map_err(err)?;
+        if std::fs::hard_link(destination, &old).is_err() {
+            std::fs::copy(destination, &old).map_err(err)?;
+        }
+        Ok(Kept { destination: destination.clone(), old: Some(old) })
+    }
+
     pub(crate) fn commit(self) -> Result<(), FileError> {
         match self {
             Staged::Temporary { file, destination, shown } => {
@@ -122,6 +153,28 @@ impl Staged {
                 file.write_all(&bytes).map_err(err)?;
                 file.flush().map_err(err)
             }
+        }
+    }
+}
+
+/// The file an output replaced, kept until the whole set is in place (dropped: removed).
+pub(crate) struct Kept {
+    destination: PathBuf,
+    old: Option<tempfile::TempPath>,
+}
+
+impl Kept {
+    /// Undoes the output: the old file back in its place, or the new file removed. Best
+    /// effort: this runs after another output failed, whose error is the one reported.
+    pub(crate) fn restore(self) {
+        match self.old {
+            Some(old) => {
+                let _ = old.persist(&self.destination);
+            }
+            None if !self.destination.as_os_str().is_empty() => {
+                let _ = std::fs::remove_file(&self.destination);
+            }
+            None => {}
         }
     }
 }

@@ -1,12 +1,14 @@
 //! A set of outputs written together: checked against the inputs and each other before any
 //! work starts, staged to temporary files, and put in place only when every one of them has
-//! been written.
+//! been written. Devices and streams are written first (they cannot be undone); the files the
+//! others replace are kept aside until the last rename has succeeded, and put back if one
+//! fails, so a set is never left half replaced.
 
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 
 use crate::FileError;
-use crate::atomic::{Staged, Target, target};
+use crate::atomic::{Kept, Staged, Target, target};
 use crate::resolve::parent_dir;
 
 /// The outputs of one command or request.
@@ -79,9 +81,23 @@ impl Outputs {
         Ok(())
     }
 
-    /// Puts every staged output in place, in the order staged.
+    /// Puts every staged output in place: the devices and streams first, then the files in
+    /// the order staged. When one fails, the files already replaced get their old content
+    /// back (new ones are removed) and the error is returned.
     pub fn commit(self) -> Result<(), FileError> {
-        self.staged.into_iter().try_for_each(Staged::commit)
+        let (in_place, files): (Vec<Staged>, Vec<Staged>) = self.staged.into_iter().partition(Staged::in_place);
+        in_place.into_iter().try_for_each(Staged::commit)?;
+        let kept = files.iter().map(Staged::keep_old).collect::<Result<Vec<_>, _>>()?;
+        let mut done = Vec::with_capacity(kept.len());
+        for (staged, old) in files.into_iter().zip(kept) {
+            if let Err(e) = staged.commit() {
+                old.restore();
+                done.into_iter().rev().for_each(Kept::restore);
+                return Err(e);
+            }
+            done.push(old);
+        }
+        Ok(())
     }
 }
 
@@ -139,5 +155,44 @@ mod tests {
         drop(outputs);
         assert_eq!(std::fs::read_to_string(&a).unwrap(), "old");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary left");
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn a_device_that_fails_leaves_every_file_as_it_was() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a.ref"), dir.path().join("b.esp"));
+        std::fs::write(&a, "old a").unwrap();
+        let mut outputs = Outputs::new();
+        outputs.stage(&a, |w| w.write_all(b"new a")).unwrap();
+        outputs.stage(&b, |w| w.write_all(b"new b")).unwrap();
+        outputs.stage(Path::new("/dev/full"), |w| w.write_all(b"report")).unwrap();
+        assert!(outputs.commit().is_err());
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "old a");
+        assert!(!b.exists());
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary left");
+    }
+
+    #[test]
+    fn a_rename_that_fails_puts_the_files_before_it_back() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a.ref"), dir.path().join("b.esp"));
+        std::fs::write(&a, "old a").unwrap();
+        // The last member's rename fails, as a rename over a `chattr +i` file does: a
+        // directory that is not empty stands in its way once it is staged.
+        let sub = dir.path().join("sub");
+        std::fs::create_dir(&sub).unwrap();
+        let c = sub.join("c.json");
+        let mut outputs = Outputs::new();
+        outputs.stage(&a, |w| w.write_all(b"new a")).unwrap();
+        outputs.stage(&b, |w| w.write_all(b"new b")).unwrap();
+        outputs.stage(&c, |w| w.write_all(b"{}")).unwrap();
+        std::fs::create_dir(&c).unwrap();
+        std::fs::write(c.join("x"), "keeps the directory from being renamed over").unwrap();
+        assert!(outputs.commit().is_err());
+        assert_eq!(std::fs::read_to_string(&a).unwrap(), "old a");
+        assert!(!b.exists(), "a new file of the set is removed");
+        let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(left.len(), 2, "a.ref and sub, no temporary: {left:?}");
     }
 }

@@ -94,6 +94,24 @@ fn a_set_of_outputs_is_written_whole_or_not_at_all() {
     assert_eq!(files_in(d), ["q.json", "q.ref", "t.toml"], "no temporary left");
 }
 
+/// Issue 17: a report on a full device left the trajectory and the trace replaced; devices
+/// are now written before any file is renamed (the rename that fails late, as over a
+/// `chattr +i` file, is `trajeto-io`'s unit test).
+#[cfg(target_os = "linux")]
+#[test]
+fn a_set_whose_last_member_fails_late_is_put_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("t.toml"), KRAFT_TASK).unwrap();
+    std::fs::write(d.join("q.ref"), "old trajectory").unwrap();
+    std::fs::write(d.join("q.esp"), "old trace").unwrap();
+    let o = run_in(d, &["plan", "t.toml", "-o", "q.ref", "--esp", "q.esp", "--report", "/dev/full"], "");
+    assert_fails_with(&o, &["/dev/full: cannot write", "No space left on device"]);
+    assert_eq!(std::fs::read_to_string(d.join("q.ref")).unwrap(), "old trajectory");
+    assert_eq!(std::fs::read_to_string(d.join("q.esp")).unwrap(), "old trace");
+    assert_eq!(files_in(d), ["q.esp", "q.ref", "t.toml"], "no temporary left");
+}
+
 #[cfg(target_os = "linux")]
 #[test]
 fn a_temporary_left_by_a_killed_writer_is_removed_at_the_next_write() {
