@@ -4,18 +4,21 @@
 // and what to draw, so the change shows at once. Saving writes the .def files back.
 
 import { attempt, fmt, get, navigation, param, post, rewriteUrl, say } from './api.js';
+import { el } from './dom.js';
+import { builtInMark, fillDatalist } from './files.js';
+import { t } from './i18n.js';
 import { Viewer, viewKeys } from './viewer.js';
 
 const $ = (id) => document.getElementById(id);
 const DIMS = { box: ['x_mm', 'y_mm', 'z_mm'], cylinder: ['radius_mm', 'height_mm'], sphere: ['radius_mm'] };
 const DEFAULTS = { box: { x_mm: 100, y_mm: 100, z_mm: 100 }, cylinder: { radius_mm: 50, height_mm: 200 }, sphere: { radius_mm: 50 } };
-const escape = (s) => String(s).replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' })[c]);
 
 const opened = param('open');
 rewriteUrl({ open: null });
 navigation(param('session'));
+$('add-name').value = t('obstaculo.new_name');
 const viewer = new Viewer($('views'));
-const page = { view: null, primitives: [], arrows: 'pan' };
+const page = { view: null, primitives: [], arrows: 'pan', builtIn: new Set() };
 window.trajeto = { viewer, page };
 
 /// The cell's tree, depth first in file order (the order of the server's parts): each node
@@ -40,10 +43,47 @@ function walk(cell) {
   return { nodes, primitives, groups };
 }
 
-const localInputs = (object, attribute) =>
-  [...object.placement.xyz_mm, ...object.placement.rpy_deg]
-    .map((v, i) => `<td><input ${attribute} data-local="${i}" type="number" step="any" value="${v}"></td>`)
-    .join('');
+/// A row of the parts table: its name cell (indented by depth), then `cells`.
+const row = (depth, name, ...cells) => el('tr', {}, el('td', { class: 'name', style: `padding-left: ${4 + depth * 12}px` }, name), el('td'), ...cells);
+
+/// The editable pose of `object` in its file; `key` says which object (`data-k` or `data-n`).
+const localRow = (object, depth, key) =>
+  row(
+    depth,
+    t('obstaculo.in_file'),
+    [...object.placement.xyz_mm, ...object.placement.rpy_deg].map((v, i) =>
+      el('td', {}, el('input', { ...key, 'data-local': i, type: 'number', step: 'any', value: v })),
+    ),
+    el('td'),
+  );
+
+/// The rows of one node of the tree: a group's name and pose, or a primitive's name,
+/// dimensions, pose in its file and pose in the world.
+function nodeRows(node, n, part) {
+  const { object, depth } = node;
+  const title = (...rest) => el('td', { class: 'name', colspan: 2, style: `padding-left: ${4 + depth * 12}px` }, ...rest);
+  if (!object.kind.primitive) {
+    return [
+      el('tr', {}, title('▾ ', el('b', {}, object.name), ' ', el('span', { class: 'kind' }, t('obstaculo.group'))), el('td', { colspan: 7 })),
+      localRow(object, depth, { 'data-n': n }),
+    ];
+  }
+  const shape = object.kind.primitive;
+  const kind = Object.keys(shape)[0];
+  const dims = DIMS[kind].map((d) => el('input', { 'data-k': node.k, 'data-dim': d, type: 'number', step: 'any', value: shape[kind][d], title: d }));
+  const world = [...part.world.xyz_mm, ...part.world.rpy_deg].map((v, i) => el('td', { 'data-testid': `world-${node.k}-${i}` }, fmt(Number(v), 2)));
+  return [
+    el(
+      'tr',
+      {},
+      title(el('b', {}, object.name), ' ', el('span', { class: 'kind' }, `${t(`obstaculo.kind.${kind}`)} · ${part.file}`)),
+      el('td', { colspan: 6, class: 'name' }, dims),
+      el('td', {}, el('button', { 'data-remove': node.k, title: t('obstaculo.remove') }, '×')),
+    ),
+    localRow(object, depth, { 'data-k': node.k }),
+    row(depth, t('obstaculo.in_world'), world, el('td')),
+  ];
+}
 
 function show(view) {
   page.view = view;
@@ -51,7 +91,15 @@ function show(view) {
   page.primitives = primitives;
   page.groups = groups;
   $('path').value = view.path;
-  $('summary').textContent = `${view.path}: ${primitives.length} primitivas em ${groups.length} grupos${view.cell.robot ? `, robô ${view.cell.robot}` : ''}`;
+  const counts = { path: view.path, primitives: primitives.length, groups: groups.length, robot: view.cell.robot };
+  $('summary').replaceChildren(
+    t(view.cell.robot ? 'obstaculo.summary_robot' : 'obstaculo.summary', counts),
+    page.builtIn.has(view.path) ? builtInMark() : '',
+  );
+  $('status').textContent = t('obstaculo.status', counts);
+  const definition = /\.def$/i.test(view.path);
+  $('save-copy').disabled = !definition;
+  $('save-copy').title = t(definition ? 'obstaculo.save_copy_def' : 'obstaculo.save_copy_cell');
   viewer.setScene(view.scene);
   viewer.setPoses(view.scene.moving_poses);
   if (!page.framed) {
@@ -72,30 +120,19 @@ function show(view) {
     return;
   }
   page.key = key;
-  const indent = (depth) => `padding-left: ${4 + depth * 12}px`;
-  $('parts').tBodies[0].innerHTML = nodes
-    .map((node, n) => {
-      const object = node.object;
-      if (!object.kind.primitive) {
-        return `<tr><td class="name" colspan="2" style="${indent(node.depth)}">▾ <b>${escape(object.name)}</b> <span class="kind">grupo</span></td><td colspan="7"></td></tr>
-          <tr><td class="name" style="${indent(node.depth)}">arquivo</td><td></td>${localInputs(object, `data-n="${n}"`)}<td></td></tr>`;
-      }
-      const part = view.environment.parts[node.k];
-      const shape = object.kind.primitive;
-      const kind = Object.keys(shape)[0];
-      const dims = DIMS[kind].map((d) => `<input data-k="${node.k}" data-dim="${d}" type="number" step="any" value="${shape[kind][d]}" title="${d}">`).join('');
-      const world = [...part.world.xyz_mm, ...part.world.rpy_deg].map((v) => fmt(Number(v), 2));
-      return `<tr><td class="name" colspan="2" style="${indent(node.depth)}"><b>${escape(object.name)}</b> <span class="kind">${kind} · ${escape(part.file)}</span></td>
-          <td colspan="6" class="name">${dims}</td><td><button data-remove="${node.k}" title="remover">×</button></td></tr>
-        <tr><td class="name" style="${indent(node.depth)}">arquivo</td><td></td>${localInputs(object, `data-k="${node.k}"`)}<td></td></tr>
-        <tr><td class="name" style="${indent(node.depth)}">mundo</td><td></td>${world.map((v, i) => `<td data-testid="world-${node.k}-${i}">${v}</td>`).join('')}<td></td></tr>`;
-    })
-    .join('');
-  $('add-parent').innerHTML = ['(nova no topo)', ...groups.map((g) => g.name)].map((n, i) => `<option value="${i - 1}">${escape(n)}</option>`).join('');
-  $('status').textContent = `${view.path} · ${primitives.length} primitivas`;
+  $('parts').tBodies[0].replaceChildren(...nodes.flatMap((node, n) => nodeRows(node, n, view.environment.parts[node.k])));
+  $('add-parent').replaceChildren(...[t('obstaculo.at_top'), ...groups.map((g) => g.name)].map((name, i) => el('option', { value: i - 1 }, name)));
 }
 
-const openScene = (path) => attempt(async () => show(await post('/api/scene/open', { path })));
+/// A file opened: its own table, footer and framing, whatever was open before.
+const openScene = (path) =>
+  attempt(async () => {
+    const view = await post('/api/scene/open', { path });
+    page.key = null;
+    page.framed = false;
+    show(view);
+    say(t('obstaculo.opened', { path: view.path }));
+  });
 
 /// Sends the edited scene; the server answers with the world poses and the drawing.
 let pending = null;
@@ -131,10 +168,10 @@ $('parts').addEventListener('click', (e) => {
   update();
 });
 $('add').onclick = () => {
-  if (!page.view) return say('abra um arquivo primeiro', true);
+  if (!page.view) return say(t('obstaculo.open_first'), true);
   const kind = $('add-kind').value;
   const object = {
-    name: $('add-name').value || 'Nova',
+    name: $('add-name').value || t('obstaculo.new_name'),
     placement: { xyz_mm: [0, 0, 0], rpy_deg: [0, 0, 0] },
     kind: { primitive: { [kind]: { ...DEFAULTS[kind] } } },
     provenance: { file: '', line: 0, def_name: null },
@@ -148,7 +185,17 @@ $('open').onclick = () => openScene($('path').value.trim());
 $('save').onclick = () =>
   attempt(async () => {
     const saved = await post('/api/scene/save', { path: page.view.path, cell: page.view.cell });
-    say(`salvo: ${saved.files.join(', ')}`);
+    say(t('obstaculo.saved', { files: saved.files.join(', ') }));
+  });
+
+/// "Save as" for a definition (a built-in one is read-only): the same files, written into the
+/// root folder; the copy is opened, so that what the page shows is what the next save writes.
+$('save-copy').onclick = () =>
+  attempt(async () => {
+    const name = page.view.path.split('/').pop();
+    const saved = await post('/api/scene/save', { path: name, cell: page.view.cell });
+    await openScene(saved.files[0]);
+    say(t('obstaculo.saved', { files: saved.files.join(', ') }));
   });
 
 document.addEventListener('keydown', (e) => {
@@ -157,7 +204,10 @@ document.addEventListener('keydown', (e) => {
   if (viewKeys(viewer, e, page)) e.preventDefault();
 });
 
-get('/api/files').then((files) => {
-  $('scene-files').innerHTML = files.filter((f) => f.kind === 'cell' || f.kind === 'definition').map((f) => `<option value="${f.path}">`).join('');
+attempt(async () => {
+  const files = await get('/api/files');
+  page.builtIn = new Set(files.filter((f) => f.built_in).map((f) => f.path));
+  fillDatalist($('scene-files'), files, ['cell', 'definition']);
+  if (page.view) show(page.view);
 });
 openScene(opened || 'examples/cells/simulation3.toml');

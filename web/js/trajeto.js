@@ -4,18 +4,21 @@
 // points' interpolation and filters, and joining trajectories.
 
 import { attempt, connect, fmt, get, navigation, param, post, say, tabSession } from './api.js';
+import { el } from './dom.js';
+import { fillDatalist } from './files.js';
+import { t } from './i18n.js';
 import { JointPlot, TracePlot } from './plots.js';
 
 const $ = (id) => document.getElementById(id);
-const AXES = ['x', 'y', 'z', 'ψ', 'θ', 'φ'];
 const PARAMETERS = [
-  ['divisions', 'divisões m', 30],
-  ['position_tolerance_mm', 'erro de posição mm', 0.5],
-  ['orientation_tolerance_deg', 'erro de orientação °', 0.1],
-  ['max_iterations', 'iterações N', 100],
-  ['max_step_deg', 'passo máximo ° (inf: sem limite)', 5],
+  ['divisions', 30],
+  ['position_tolerance_mm', 0.5],
+  ['orientation_tolerance_deg', 0.1],
+  ['max_iterations', 100],
+  ['max_step_deg', 5],
 ];
-const escape = (s) => String(s).replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' })[c]);
+const CHOICES = { orientation: ['slerp', 'nsa-linear'], unreachable: ['stop', 'continue'] };
+const KINDS = ['linear', 'semicircle', 'arc', 'circle'];
 
 const open = param('open');
 const id = await tabSession();
@@ -45,44 +48,54 @@ function number(value) {
 }
 
 const pathKind = (path) => (typeof path === 'string' ? path : Object.keys(path)[0]);
+const numberInput = (attributes, value) => el('input', { type: 'number', step: 'any', value, ...attributes });
+/// A select of `values` (what the file says), each worded by `word(value)`.
+const choice = (attributes, values, current, word = (v) => v) =>
+  el('select', attributes, values.map((v) => el('option', { value: v, selected: v === current }, word(v))));
 
-function optionsHtml(path) {
+function options(path) {
   const kind = pathKind(path);
   const body = typeof path === 'string' ? {} : path[kind];
-  const select = (name, values, current) =>
-    `<select data-opt="${name}">${values.map((v) => `<option ${v === current ? 'selected' : ''}>${v}</option>`).join('')}</select>`;
-  const point = (name, p = [0, 0, 0]) => p.map((v, i) => `<input data-opt="${name}${i}" type="number" step="any" value="${v}">`).join('');
+  const plane = () => choice({ 'data-opt': 'plane' }, ['xy', 'xz', 'yz'], body.plane);
+  const direction = () => choice({ 'data-opt': 'direction' }, ['+', '-'], body.direction);
+  const point = (name, p = [0, 0, 0]) => p.map((v, i) => numberInput({ 'data-opt': `${name}${i}` }, v));
   switch (kind) {
     case 'semicircle':
-      return select('plane', ['xy', 'xz', 'yz'], body.plane) + select('direction', ['+', '-'], body.direction);
+      return [plane(), direction()];
     case 'arc':
-      return `via ${point('via', body.via)}`;
+      return [`${t('trajeto.via_point')} `, ...point('via', body.via)];
     case 'circle':
-      return `centro ${point('centre', body.centre)}${select('plane', ['xy', 'xz', 'yz'], body.plane)}${select('direction', ['+', '-'], body.direction)}`;
+      return [`${t('trajeto.centre')} `, ...point('centre', body.centre), plane(), direction()];
     default:
-      return '';
+      return [];
   }
+}
+
+function segmentRow(s, i) {
+  return el(
+    'tr',
+    { 'data-row': i },
+    el('td', {}, i + 1),
+    s.to.map((v) => el('td', {}, numberInput({ 'data-to': true }, v))),
+    el('td', {}, choice({ 'data-kind': true }, KINDS, pathKind(s.path), (k) => t(`trajeto.kind.${k}`))),
+    el('td', { class: 'name' }, options(s.path)),
+    el('td', {}, el('input', { 'data-divisions': true, type: 'number', min: 1, value: s.divisions ?? '', placeholder: '—' })),
+    el('td', {}, el('button', { 'data-remove': true, title: t('trajeto.remove') }, '×')),
+  );
 }
 
 function render() {
   $('robot').value = task.robot;
   $('cell').value = task.cell || '';
-  $('start').innerHTML = task.start_deg.map((v) => `<input type="number" step="any" value="${v}">`).join('');
+  $('start').replaceChildren(...task.start_deg.map((v) => numberInput({}, v)));
   const p = task.parameters || {};
-  $('parameters').innerHTML =
-    PARAMETERS.map(([key, label, d]) => `<label>${label} <input data-key="${key}" value="${p[key] ?? d}"></label>`).join(' ') +
-    ` <label>orientação <select data-key="orientation">${['slerp', 'nsa-linear'].map((o) => `<option ${o === (p.orientation || 'slerp') ? 'selected' : ''}>${o}</option>`).join('')}</select></label>` +
-    ` <label>inalcançável <select data-key="unreachable">${['stop', 'continue'].map((o) => `<option ${o === (p.unreachable || 'stop') ? 'selected' : ''}>${o}</option>`).join('')}</select></label>`;
-  $('segments').tBodies[0].innerHTML = task.segment
-    .map((s, i) => {
-      const kind = pathKind(s.path);
-      return `<tr data-row="${i}"><td>${i + 1}</td>${s.to.map((v) => `<td><input data-to type="number" step="any" value="${v}"></td>`).join('')}
-        <td><select data-kind>${['linear', 'semicircle', 'arc', 'circle'].map((k) => `<option ${k === kind ? 'selected' : ''}>${k}</option>`).join('')}</select></td>
-        <td class="name">${optionsHtml(s.path)}</td>
-        <td><input data-divisions type="number" min="1" value="${s.divisions ?? ''}" placeholder="—"></td>
-        <td><button data-remove>×</button></td></tr>`;
-    })
-    .join('');
+  $('parameters').replaceChildren(
+    ...PARAMETERS.map(([key, d]) => el('label', {}, `${t(`trajeto.param.${key}`)} `, el('input', { 'data-key': key, value: p[key] ?? d }))),
+    ...Object.entries(CHOICES).map(([key, values]) =>
+      el('label', {}, `${t(`trajeto.param.${key}`)} `, choice({ 'data-key': key }, values, p[key] || values[0], (v) => t(`trajeto.${key}.${v}`))),
+    ),
+  );
+  $('segments').tBodies[0].replaceChildren(...task.segment.map(segmentRow));
 }
 
 /// The task as the form shows it.
@@ -146,60 +159,176 @@ $('new').onclick = () => {
   render();
 };
 
+/// `path` (relative to the folder `from`, both in the root) as seen from the folder `to`; null
+/// when it is absolute or leaves the root.
+function rebase(path, from, to) {
+  if (path.startsWith('/')) return null;
+  const parts = [];
+  for (const part of [...from, ...path.split('/')]) {
+    if (part === '..') {
+      if (!parts.length) return null;
+      parts.pop();
+    } else if (part && part !== '.') parts.push(part);
+  }
+  let common = 0;
+  while (common < to.length && common < parts.length - 1 && to[common] === parts[common]) common++;
+  return [...to.slice(common).map(() => '..'), ...parts.slice(common)].join('/');
+}
+const folder = (path) => path.split('/').slice(0, -1).filter(Boolean);
+
+/// The task's file: its relative cell path is read from there, so a task saved or planned
+/// under another name (a built-in task saved into the root, say) keeps its cell.
+let taskPath = $('task-path').value.trim();
+$('task-path').addEventListener('change', () => {
+  const next = $('task-path').value.trim();
+  const cell = $('cell').value.trim();
+  const moved = cell && rebase(cell, folder(taskPath), folder(next));
+  if (moved) $('cell').value = moved;
+  taskPath = next;
+});
+
 async function load(path) {
   await attempt(async () => {
     const loaded = await post('/api/task/load', { path });
     task = loaded.task;
     $('task-path').value = loaded.path;
+    taskPath = loaded.path;
     render();
-    say(`${loaded.path}: ${task.segment.length} segmentos`);
+    say(t('trajeto.loaded', { path: loaded.path, count: task.segment.length }));
   });
 }
 $('load').onclick = () => load($('task-path').value.trim());
 $('save').onclick = () =>
   attempt(async () => {
     const saved = await post('/api/task/save', { path: $('task-path').value.trim(), task: read() });
-    say(`tarefa salva em ${saved.path}`);
+    say(t('trajeto.saved', { path: saved.path }));
   });
 
 // --- Planning ----------------------------------------------------------------------------
 
-function poseCells(p) {
-  return [...p.xyz_mm, ...p.rpy_deg].map((v) => `<td>${fmt(Number(v), 2)}</td>`).join('');
+/// What the page last planned (`{ path, points, failure }`), or null: the report, the status
+/// and the plots all say the same thing.
+let planned = null;
+/// The tab's trajectory as the WebSocket last sent it.
+let latest = null;
+
+/// A plan failure as a sentence, worded from its cause's kind and fields.
+function failureText(failure, points) {
+  const cause = failure.cause || {};
+  const causeParams = {
+    beyond_reach: { distance_mm: Math.round(cause.distance_mm) },
+    joint_limits: { joints: (cause.joints || []).map((j) => `J${j}`).join(', ') },
+  }[cause.kind] || {};
+  const known = ['beyond_reach', 'joint_limits', 'narrow_miss', 'singularity', 'not_converged'].includes(cause.kind);
+  const because = known ? t(`trajeto.cause.${cause.kind}`, causeParams) : t('trajeto.cause.other', { kind: String(cause.kind) });
+  return t('trajeto.failure', { segment: failure.segment, cause: because, remaining_mm: Number(fmt(failure.remaining_mm, 1)), points });
 }
 
-function showReport(report, points) {
-  const rows = report.segments
-    .map((s) => {
-      const collisions = s.collisions.map((c) => `${c.test} ${c.first}–${c.last}`).join(', ');
-      return `<tr><td>${s.index}</td><td>${s.points}</td><td>${s.iterations}</td><td>${fmt(s.max_path_deviation_mm, 3)}</td>
-        <td>${s.converged ? 'sim' : 'não'}</td><td>${s.limited_joints.join(' ') || '–'}</td>${poseCells(s.target)}${poseCells(s.reached)}
-        <td class="name">${escape(collisions)}</td></tr>`;
-    })
-    .join('');
-  const failure = report.failure
-    ? `<div class="error">parou no segmento ${report.failure.segment}: ${fmt(report.failure.remaining_mm, 1)} mm do alvo (${escape(JSON.stringify(report.failure.cause))})</div>`
-    : '';
-  $('report').innerHTML = `${failure}<table><thead><tr><th>seg</th><th>pontos</th><th>iter.</th><th>desvio mm</th><th>alcançado</th><th>limitadas</th>
-    <th colspan="6">desejada x y z ψ θ φ</th><th colspan="6">alcançada x y z ψ θ φ</th><th class="name">colisões</th></tr></thead><tbody>${rows}</tbody></table>`;
-  $('plan-summary').textContent = `${points} pontos, ${report.complete ? 'completa' : 'incompleta'}`;
-  $('plan-summary').dataset.points = points;
-  $('status').textContent = `planejada: ${points} pontos`;
+const poseCells = (p) => [...p.xyz_mm, ...p.rpy_deg].map((v) => el('td', {}, fmt(Number(v), 2)));
+
+function reportTable(report) {
+  const head = (key, attributes = {}) => el('th', attributes, t(`trajeto.report.${key}`));
+  const rows = report.segments.map((s) =>
+    el(
+      'tr',
+      {},
+      el('td', {}, s.index),
+      el('td', {}, s.points),
+      el('td', {}, s.iterations),
+      el('td', {}, fmt(s.max_path_deviation_mm, 3)),
+      el('td', {}, t(s.converged ? 'trajeto.yes' : 'trajeto.no')),
+      el('td', {}, s.limited_joints.join(' ') || '–'),
+      poseCells(s.target),
+      poseCells(s.reached),
+      el('td', { class: 'name' }, s.collisions.map((c) => `${c.test} ${c.first}–${c.last}`).join(', ')),
+    ),
+  );
+  return el(
+    'table',
+    {},
+    el(
+      'thead',
+      {},
+      el(
+        'tr',
+        {},
+        ['segment', 'points', 'iterations', 'deviation', 'converged', 'limited'].map((k) => head(k)),
+        head('target', { colspan: 6 }),
+        head('reached', { colspan: 6 }),
+        head('collisions', { class: 'name' }),
+      ),
+    ),
+    el('tbody', {}, rows),
+  );
 }
 
-$('plan').onclick = () =>
-  attempt(async () => {
-    $('plan').disabled = true;
-    say('planejando…');
-    try {
-      const planned = await post(`/api/s/${id}/plan`, { path: $('task-path').value.trim(), task: read() });
-      showReport(planned.report, planned.points);
-      say(`planejada: ${planned.points} pontos`);
-    } finally {
-      $('plan').disabled = false;
-      $('progress').hidden = true;
+/// The plots show the tab's trajectory only once the page planned it, and say which it is.
+function drawPlots() {
+  const box = $('plots');
+  if (!planned || !latest) {
+    box.hidden = true;
+    $('plots-caption').textContent = t('trajeto.plots.none');
+    return;
+  }
+  box.hidden = false;
+  const points = latest.points_deg.length;
+  const { path, failure } = planned;
+  $('plots-caption').textContent =
+    points !== planned.points
+      ? t('trajeto.plots.changed', { path, points })
+      : failure
+        ? t('trajeto.plots.partial', { path, points, segment: failure.segment })
+        : t('trajeto.plots.plan', { path, points });
+  plots.joints.set(latest.points_deg, latest.colliding);
+  for (const p of ['xy', 'xz', 'yz']) plots[p].set(latest.trace_mm, latest.colliding);
+  for (const plot of Object.values(plots)) plot.cursor(null);
+}
+
+/// The page's plan: the report, the outcome sentence, the status line and the plots.
+function showPlan(path, result) {
+  const report = result?.report;
+  planned = report ? { path, points: result.points, failure: report.failure || null } : null;
+  const status = $('status');
+  status.classList.toggle('fail', Boolean(!report || report.failure));
+  $('outcome').hidden = !report?.failure;
+  $('report').replaceChildren(...(report ? [reportTable(report)] : []));
+  if (!report) {
+    $('plan-summary').textContent = '';
+    delete $('plan-summary').dataset.points;
+    status.textContent = t('trajeto.status.failed');
+  } else {
+    const { points } = result;
+    $('plan-summary').textContent = t(report.complete ? 'trajeto.summary.complete' : 'trajeto.summary.incomplete', { points });
+    $('plan-summary').dataset.points = points;
+    if (report.failure) {
+      const sentence = failureText(report.failure, points);
+      $('outcome').textContent = sentence;
+      status.textContent = t('trajeto.status.incomplete', { path, points, segment: report.failure.segment });
+      say(sentence, true);
+    } else {
+      status.textContent = t('trajeto.status.complete', { path, points });
+      say(t('trajeto.planned', { path, points }));
     }
-  });
+  }
+  drawPlots();
+}
+
+$('plan').onclick = async () => {
+  $('plan').disabled = true;
+  say(t('trajeto.planning'));
+  $('plan-summary').textContent = t('trajeto.planning');
+  delete $('plan-summary').dataset.points;
+  const path = $('task-path').value.trim();
+  try {
+    const result = await attempt(() => post(`/api/s/${id}/plan`, { path, task: read() }));
+    showPlan(path, result);
+    // What the plan made, in view: the outcome, the report and the plots below the Plan button.
+    document.querySelector('.plan-bar').scrollIntoView({ block: 'start' });
+  } finally {
+    $('plan').disabled = false;
+    $('progress').hidden = true;
+  }
+};
 $('cancel').onclick = () => attempt(() => post(`/api/s/${id}/command`, { op: 'cancel' }));
 
 connect(id, {
@@ -208,10 +337,9 @@ connect(id, {
     $('progress').max = total;
     $('progress').value = done;
   },
-  trajectory: (t) => {
-    plots.joints.set(t.points_deg, t.colliding);
-    for (const p of ['xy', 'xz', 'yz']) plots[p].set(t.trace_mm, t.colliding);
-    for (const plot of Object.values(plots)) plot.cursor(null);
+  trajectory: (message) => {
+    latest = message;
+    drawPlots();
   },
 });
 
@@ -228,20 +356,21 @@ $('interp').onclick = () =>
       filter: $('filter').value,
       window: Number($('window').value),
     });
-    say(`${made.path}: ${made.points} pontos`);
+    say(t('trajeto.made', { path: made.path, points: made.points }));
   });
 $('join').onclick = () =>
   attempt(async () => {
     const parts = $('parts').value.split('\n').map((s) => s.trim()).filter(Boolean);
     const made = await post('/api/join', { parts, output: $('join-out').value.trim() });
-    say(`${made.path}: ${made.points} pontos`);
+    say(t('trajeto.made', { path: made.path, points: made.points }));
   });
 
-get('/api/files').then((files) => {
-  const options = (kind) => files.filter((f) => f.kind === kind).map((f) => `<option value="${f.path}">`).join('');
-  $('task-files').innerHTML = options('task');
-  $('ref-files').innerHTML = options('trajectory');
+attempt(async () => {
+  const files = await get('/api/files');
+  fillDatalist($('task-files'), files, ['task']);
+  fillDatalist($('ref-files'), files, ['trajectory']);
 });
 
 render();
+drawPlots();
 if (open) load(open);
