@@ -112,10 +112,17 @@ export const scenarios = {
     // A refused plan leaves nothing of the last one on screen.
     await page.locator('#parameters [data-key="divisions"]').fill('0');
     await page.getByTestId('plan').click();
-    await until(() => testid(page, 'status'), (t) => /refused/.test(t), 'the refused plan');
+    await until(() => testid(page, 'status'), (t) => /^task not planned \(the message above says why\)$/.test(t), 'the refused plan');
     assert.equal(await page.locator('#plots').isVisible(), false, 'no plot of the previous plan');
     assert.equal(await page.locator('#report tbody tr').count(), 0, 'no report of the previous plan');
     assert.equal(await page.locator('#message').getAttribute('class'), 'error');
+    // A new task shows no plan of the last one either.
+    await page.locator('#parameters [data-key="divisions"]').fill('30');
+    await plan(page);
+    await page.click('#new');
+    assert.equal(await testid(page, 'status'), 'task not planned');
+    assert.equal(await page.locator('#plots').isVisible(), false, 'no plot of the last task');
+    assert.equal(await page.locator('#report tbody tr').count(), 0, 'no report of the last task');
   },
 
   async 'editing a primitive on Obstáculo changes its world coordinates'(context, server) {

@@ -157,6 +157,7 @@ $('add').onclick = () => {
 $('new').onclick = () => {
   task = blankTask();
   render();
+  showPlan(taskPath, null);
 };
 
 /// `path` (relative to the folder `from`, both in the root) as seen from the folder `to`; null
@@ -194,6 +195,7 @@ async function load(path) {
     $('task-path').value = loaded.path;
     taskPath = loaded.path;
     render();
+    showPlan(loaded.path, null);
     say(t('trajeto.loaded', { path: loaded.path, count: task.segment.length }));
   });
 }
@@ -284,18 +286,19 @@ function drawPlots() {
   for (const plot of Object.values(plots)) plot.cursor(null);
 }
 
-/// The page's plan: the report, the outcome sentence, the status line and the plots.
-function showPlan(path, result) {
+/// The page's plan: the report, the outcome sentence, the status line and the plots. No
+/// `result`: none (`refused`: the console refused the plan, and the message line says why).
+function showPlan(path, result, refused = false) {
   const report = result?.report;
   planned = report ? { path, points: result.points, failure: report.failure || null } : null;
   const status = $('status');
-  status.classList.toggle('fail', Boolean(!report || report.failure));
+  status.classList.toggle('fail', Boolean(refused || report?.failure));
   $('outcome').hidden = !report?.failure;
   $('report').replaceChildren(...(report ? [reportTable(report)] : []));
   if (!report) {
     $('plan-summary').textContent = '';
     delete $('plan-summary').dataset.points;
-    status.textContent = t('trajeto.status.failed');
+    status.textContent = t(refused ? 'trajeto.status.failed' : 'trajeto.status.none');
   } else {
     const { points } = result;
     $('plan-summary').textContent = t(report.complete ? 'trajeto.summary.complete' : 'trajeto.summary.incomplete', { points });
@@ -321,7 +324,7 @@ $('plan').onclick = async () => {
   const path = $('task-path').value.trim();
   try {
     const result = await attempt(() => post(`/api/s/${id}/plan`, { path, task: read() }));
-    showPlan(path, result);
+    showPlan(path, result, !result);
     // What the plan made, in view: the outcome, the report and the plots below the Plan button.
     document.querySelector('.plan-bar').scrollIntoView({ block: 'start' });
   } finally {

@@ -47,7 +47,7 @@ export default {
     en: 'not planned to the end: {path} stops at segment {segment} after {points} points',
     pt: 'não planejada até o fim: {path} para no segmento {segment} após {points} pontos',
   },
-  'trajeto.status.failed': { en: 'task not planned: the console refused it', pt: 'tarefa não planejada: o console a recusou' },
+  'trajeto.status.failed': { en: 'task not planned (the message above says why)', pt: 'tarefa não planejada (a mensagem acima diz por quê)' },
   'trajeto.failure': {
     en: 'Segment {segment} could not be planned: {cause} The trajectory stops {remaining_mm} mm short of that segment’s target, after {points} points.',
     pt: 'O segmento {segment} não pôde ser planejado: {cause} A trajetória para a {remaining_mm} mm do alvo desse segmento, após {points} pontos.',
