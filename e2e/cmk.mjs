@@ -5,7 +5,7 @@
 import assert from 'node:assert/strict';
 import { existsSync, statSync } from 'node:fs';
 import { join } from 'node:path';
-import { ARTIFACTS, open, sleep, until } from './lib.mjs';
+import { ARTIFACTS, launch, open, sleep, until } from './lib.mjs';
 
 const text = (page, id) => page.getByTestId(id).innerText();
 /// The numbers of a table row the page shows, after its label.
@@ -18,22 +18,23 @@ const near = (a, b, tolerance) => a.every((v, i) => Math.abs(v - b[i]) < toleran
 
 async function cmk(context, server) {
   const page = await open(context, server, 'cmk.html');
-  await until(() => text(page, 'mode'), (t) => /modo \S/.test(t) && !/—/.test(t), 'the supervisor state arrives');
+  await until(() => text(page, 'mode'), (t) => /^mode \S/.test(t) && !/—/.test(t), 'the supervisor state arrives');
   return page;
 }
 
-/// Takes the control lock (the previous scenario's page may hold it until its heartbeat lapses).
-async function takeControl(page) {
+/// Takes the control lock (the previous scenario's page may hold it until its heartbeat lapses);
+/// `words` are the page's for "(you)" and "no stop" (English unless told).
+async function takeControl(page, words = { you: '(you)', running: 'no stop' }) {
   await until(
     async () => {
       const holder = await text(page, 'holder');
       // A click may race the state that an earlier click's answer brings (the button then
       // turns disabled before this one lands): it is given up, and the holder read again.
       const button = page.getByTestId('take-lock');
-      if (!/você/.test(holder) && (await button.isEnabled())) await button.click({ timeout: 1000 }).catch(() => {});
+      if (!holder.includes(words.you) && (await button.isEnabled())) await button.click({ timeout: 1000 }).catch(() => {});
       return holder;
     },
-    (h) => /você/.test(h),
+    (h) => h.includes(words.you),
     'this page holds the lock',
     20_000,
   );
@@ -41,8 +42,39 @@ async function takeControl(page) {
   for (const button of ['acknowledge', 'estop-reset']) {
     if (await page.getByTestId(button).isVisible()) await page.getByTestId(button).click({ timeout: 1000 }).catch(() => {});
   }
-  await until(() => text(page, 'stop-state'), (t) => /nenhuma parada/.test(t), 'no stop in force');
+  await until(() => text(page, 'stop-state'), (t) => t.includes(words.running), 'no stop in force');
 }
+
+/// The event log's entries: `[kind, text, shown]` each, newest first.
+const logged = (page) =>
+  page.getByTestId('events').evaluate((list) => [...list.children].map((item) => [item.dataset.kind, item.textContent, !item.hidden]));
+
+/// What does not fit at the page's viewport: the page itself scrolling, a box beyond the
+/// viewport's sides (the event log, the header and the stop bar within it whole), a box whose
+/// content overflows it. `whole`: every panel must be in view without scrolling the panels (at
+/// 1280×800 they scroll beside the log, under the stop bar).
+const misfits = (page, whole) =>
+  page.evaluate((whole) => {
+    const [width, height] = [innerWidth, innerHeight];
+    const problems = [];
+    const root = document.scrollingElement;
+    if (root.scrollWidth > width || root.scrollHeight > height) problems.push(`the page scrolls: ${root.scrollWidth}×${root.scrollHeight}`);
+    const name = (e) => e.id || e.className || e.tagName;
+    const boxes = [...document.querySelectorAll('header, header > *, .stopbar, .stopbar > *, .cmkgrid, .card')];
+    for (const box of boxes) {
+      const r = box.getBoundingClientRect();
+      const inView = r.top >= 0 && r.bottom <= height + 0.5;
+      const fixed = !box.closest('.cmkgrid') || whole;
+      if (r.left < -0.5 || r.right > width + 0.5 || (fixed && !inView)) problems.push(`${name(box)} is at ${Math.round(r.left)},${Math.round(r.top)}–${Math.round(r.right)},${Math.round(r.bottom)}`);
+      // A line cut with an ellipsis on purpose (the header's message: the panel's line has it whole).
+      const cut = getComputedStyle(box).textOverflow === 'ellipsis';
+      if (!cut && box.scrollWidth > box.clientWidth + 1) problems.push(`${name(box)} overflows: ${box.scrollWidth} > ${box.clientWidth} px wide`);
+      if (box.matches('.card') && box.scrollHeight > box.clientHeight + 1) problems.push(`${name(box)} overflows: ${box.scrollHeight} > ${box.clientHeight} px high`);
+    }
+    const grid = document.querySelector('.cmkgrid');
+    if (whole && grid.scrollHeight > grid.clientHeight + 1) problems.push(`the panels scroll: ${grid.scrollHeight} > ${grid.clientHeight} px`);
+    return problems;
+  }, whole);
 
 /// Waits for `waiting`; a failure carries what the page said meanwhile (a refusal or a stop says
 /// why in the event log and the message line).
@@ -50,48 +82,46 @@ async function explained(page, waiting) {
   try {
     return await waiting;
   } catch (e) {
-    throw new Error(`${e.message}; events: ${await text(page, 'events')}; message: ${await page.locator('#message').innerText()}`);
+    const events = (await text(page, 'events')).split('\n').slice(0, 20).join(' | ');
+    throw new Error(`${e.message}; events: ${events}; message: ${await page.locator('#message').innerText()}`);
   }
 }
 
 async function mode(page, name, shown) {
   await page.getByTestId(`mode-${name}`).click();
-  await explained(page, until(() => text(page, 'mode'), (t) => t === `modo ${shown}`, `mode ${shown}`));
+  await explained(page, until(() => text(page, 'mode'), (t) => t === `mode ${shown}`, `mode ${shown}`));
 }
 
 async function leave(page) {
-  await mode(page, 'idle', 'parado');
+  await mode(page, 'idle', 'idle');
   await page.getByTestId('release-lock').click();
-  await until(() => text(page, 'holder'), (t) => /livre/.test(t), 'the lock is free');
+  await until(() => text(page, 'holder'), (t) => /free/.test(t), 'the lock is free');
 }
 
-const shoot = async (page, name) => {
-  await sleep(300);
-  await page.screenshot({ path: join(ARTIFACTS, `${name}.png`) });
-};
+const shoot = (page, name) => page.screenshot({ path: join(ARTIFACTS, `${name}.png`) });
 
 export const scenarios = {
   async 'CMK: record a position and an MCAP, jog away, run the position back in automatic mode'(context, server) {
     const page = await cmk(context, server);
     await takeControl(page);
     await page.getByTestId('record-start').click();
-    await until(() => text(page, 'recording'), (t) => t === 'gravando cmk.mcap', 'the MCAP recording runs');
-    await mode(page, 'keyboard', 'teclado');
+    await until(() => text(page, 'recording'), (t) => t === 'recording cmk.mcap', 'the MCAP recording runs');
+    await mode(page, 'keyboard', 'keyboard');
     const home = await slave(page);
     await page.fill('#ref-path', 'home.ref');
     await page.click('#record-position');
-    await until(() => page.locator('#message').innerText(), (m) => /home\.ref/.test(m), 'the position is saved');
+    await until(() => text(page, 'said-recording'), (m) => /position saved in home\.ref/.test(m), 'the position is saved');
     await page.getByTestId('jog-0-plus').click();
     await until(() => slave(page), (q) => Math.abs(q[0] - (home[0] + 2)) < 0.4, 'J1 moved away by +2°', 20_000);
     await page.locator('#tasks .task-path').first().fill('home.ref');
     await page.locator('#tasks .task-gripper').first().selectOption('open');
     await page.getByTestId('run').click();
-    await until(() => text(page, 'run-summary'), (t) => /concluída/.test(t), 'the run completed', 30_000);
+    await until(() => text(page, 'run-summary'), (t) => /completed/.test(t), 'the run completed', 30_000);
     const back = await slave(page);
     assert.ok(Math.abs(back[0] - home[0]) < 0.5, `J1 is back at ${home[0]}: ${back[0]}`);
     await shoot(page, 'cmk-automatic');
     await page.getByTestId('record-stop').click();
-    await until(() => text(page, 'recording'), (t) => t === 'sem gravação', 'the recording stopped');
+    await until(() => text(page, 'recording'), (t) => t === 'no recording', 'the recording stopped');
     const mcap = join(server.root, 'cmk.mcap');
     assert.ok(existsSync(mcap) && statSync(mcap).size > 1000, 'the MCAP file is in the root');
     assert.ok(existsSync(join(server.root, 'home.ref')), 'the position file is in the root');
@@ -103,17 +133,24 @@ export const scenarios = {
   async 'CMK: take the lock, switch to keyboard, jog a joint by button and by key; another tab watches'(context, server) {
     const page = await cmk(context, server);
     await takeControl(page);
-    await mode(page, 'keyboard', 'teclado');
-    await until(() => text(page, 'pressure'), (t) => t === 'pressão ligada', 'the pressure is up');
+    await mode(page, 'keyboard', 'keyboard');
+    await until(() => text(page, 'pressure'), (t) => t === 'pressure on', 'the pressure is up');
     const before = await slave(page);
     await page.getByTestId('jog-0-plus').click();
     await until(() => slave(page), (q) => Math.abs(q[0] - (before[0] + 2)) < 0.4, 'J1 moved by +2°', 20_000);
-    await page.locator('body').click({ position: { x: 5, y: 790 } });
+    // Enter in a field applies it and gives the keys back to the page; so does Esc.
+    await page.locator('#step-joint').fill('2');
+    await page.locator('#step-joint').press('Enter');
     await page.keyboard.press('w');
     await until(() => slave(page), (q) => Math.abs(q[1] - (before[1] + 2)) < 0.4, 'the W key moved J2 by +2°', 20_000);
+    await page.locator('#deadband').focus();
+    await page.keyboard.press('Escape');
+    await page.keyboard.press('s');
+    await until(() => slave(page), (q) => Math.abs(q[1] - before[1]) < 0.4, 'after Esc, the S key moved J2 back', 20_000);
+    assert.equal(await page.evaluate(() => document.activeElement.tagName), 'BODY', 'no field keeps the focus');
     const watcher = await cmk(context, server);
     const me = await page.locator('#me').innerText();
-    await until(() => text(watcher, 'holder'), (t) => t === `controle: ${me}`, 'the other tab sees who holds the lock');
+    await until(() => text(watcher, 'holder'), (t) => t === `control: ${me}`, 'the other tab sees who holds the lock');
     assert.ok(!(await watcher.getByTestId('mode-keyboard').isEnabled()), 'a watcher cannot switch modes');
     assert.ok(!(await watcher.getByTestId('jog-0-plus').isEnabled()), 'nor jog');
     await shoot(page, 'cmk-keyboard');
@@ -159,22 +196,22 @@ export const scenarios = {
   async 'CMK: the emergency stop latches with the pressure off, and resets'(context, server) {
     const page = await cmk(context, server);
     await takeControl(page);
-    await mode(page, 'keyboard', 'teclado');
-    await until(() => text(page, 'pressure'), (t) => t === 'pressão ligada', 'the pressure is up');
+    await mode(page, 'keyboard', 'keyboard');
+    await until(() => text(page, 'pressure'), (t) => t === 'pressure on', 'the pressure is up');
     await page.getByTestId('estop').click();
-    await until(() => text(page, 'stop-state'), (t) => /EMERGÊNCIA TRAVADA/.test(t) && /operator/.test(t), 'the page shows the stop latched');
-    await until(() => text(page, 'pressure'), (t) => t === 'pressão desligada', "the rig's pressure is off");
+    await until(() => text(page, 'stop-state'), (t) => /EMERGENCY LATCHED/.test(t) && /operator/.test(t), 'the page shows the stop latched');
+    await until(() => text(page, 'pressure'), (t) => t === 'pressure off', "the rig's pressure is off");
     assert.ok(await page.getByTestId('estop-reset').isVisible(), 'the reset is offered');
-    // Latched: a mode switch does not bring the pressure back.
+    // Latched: a mode switch is refused, and does not bring the pressure back.
     await page.getByTestId('mode-keyboard').click();
-    await sleep(500);
-    assert.match(await text(page, 'pressure'), /desligada/);
+    await until(() => text(page, 'said-mode'), (t) => /the arm is stopped/.test(t), 'the switch is refused');
+    assert.match(await text(page, 'pressure'), /pressure off/);
     await shoot(page, 'cmk-emergency');
     await page.getByTestId('estop-reset').click();
-    await until(() => text(page, 'stop-state'), (t) => /nenhuma parada/.test(t), 'reset');
+    await until(() => text(page, 'stop-state'), (t) => /no stop/.test(t), 'reset');
     assert.ok(!(await page.getByTestId('estop-reset').isVisible()), 'the reset is gone');
-    await mode(page, 'keyboard', 'teclado');
-    await until(() => text(page, 'pressure'), (t) => t === 'pressão ligada', 'the pressure is back');
+    await mode(page, 'keyboard', 'keyboard');
+    await until(() => text(page, 'pressure'), (t) => t === 'pressure on', 'the pressure is back');
     assert.deepEqual(page.errors, []);
     await leave(page);
   },
@@ -182,8 +219,8 @@ export const scenarios = {
   async 'CMK: with the operator table filled first, a fresh page stops the arm'(context, server) {
     const page = await cmk(context, server);
     await takeControl(page);
-    await mode(page, 'keyboard', 'teclado');
-    await until(() => text(page, 'pressure'), (t) => t === 'pressão ligada', 'the pressure is up');
+    await mode(page, 'keyboard', 'keyboard');
+    await until(() => text(page, 'pressure'), (t) => t === 'pressure on', 'the pressure is up');
     // A script registers more operators than the table holds, and none of them leaves.
     const headers = { Authorization: `Bearer ${server.token}`, 'Content-Type': 'application/json' };
     for (let k = 0; k < 1100; k++) {
@@ -193,12 +230,12 @@ export const scenarios = {
     const fresh = await cmk(context, server);
     await until(() => text(fresh, 'cell'), (t) => /kraft\.toml/.test(t), 'the page names the guarded cell');
     await fresh.getByTestId('estop').click();
-    await until(() => text(fresh, 'stop-state'), (t) => /EMERGÊNCIA TRAVADA/.test(t), 'the fresh page shows the stop latched');
-    await until(() => text(fresh, 'pressure'), (t) => t === 'pressão desligada', "the rig's pressure is off");
-    assert.match(await text(page, 'stop-state'), /EMERGÊNCIA TRAVADA/, 'the holder sees it too');
+    await until(() => text(fresh, 'stop-state'), (t) => /EMERGENCY LATCHED/.test(t), 'the fresh page shows the stop latched');
+    await until(() => text(fresh, 'pressure'), (t) => t === 'pressure off', "the rig's pressure is off");
+    assert.match(await text(page, 'stop-state'), /EMERGENCY LATCHED/, 'the holder sees it too');
     await shoot(fresh, 'cmk-estop-full-table');
     await page.getByTestId('estop-reset').click();
-    await until(() => text(page, 'stop-state'), (t) => /nenhuma parada/.test(t), 'the holder resets it');
+    await until(() => text(page, 'stop-state'), (t) => /no stop/.test(t), 'the holder resets it');
     assert.deepEqual(page.errors, []);
     assert.deepEqual(fresh.errors, []);
     await leave(page);
@@ -208,7 +245,7 @@ export const scenarios = {
     const page = await cmk(context, server);
     await takeControl(page);
     await page.getByTestId('self-test').click();
-    await explained(page, until(() => text(page, 'self-test-result'), (t) => t === 'aprovado', 'the self-test passed', 30_000));
+    await explained(page, until(() => text(page, 'self-test-result'), (t) => t === 'passed', 'the self-test passed', 30_000));
     assert.equal(await page.locator('#self-test-table td.ok').count(), 32, '16 A/D channels and 16 lines ok');
     // The master is brought to where the slave is before it takes over (an earlier scenario
     // may have moved the slave away from it), as an operator would.
@@ -216,29 +253,157 @@ export const scenarios = {
     await page.getByTestId('master-send').click();
     const aligned = until(async () => [await master(page), await slave(page)], ([m, q]) => near(m, q, 1), 'the master is where the slave is', 20_000);
     await explained(page, aligned);
-    await mode(page, 'master_slave', 'mestre-escravo');
+    await mode(page, 'master_slave', 'master-slave');
     const before = await slave(page);
     const target = before[0] + 6;
     await page.locator('#master-value-0').fill(String(target));
     await page.getByTestId('master-send').click();
     await explained(page, until(() => slave(page), (q) => Math.abs(q[0] - target) < 1, 'the slave follows the master to J1 + 6°', 20_000));
-    assert.equal(await text(page, 'progress'), 'mestre-escravo: o escravo segue o mestre');
+    assert.equal(await text(page, 'progress'), 'master-slave: the slave follows the master');
     await shoot(page, 'cmk-master-selftest');
     // A master left 15° away does not take the slave with a jump: the slave holds, and the page
     // says to align the master first.
-    await mode(page, 'idle', 'parado');
+    await mode(page, 'idle', 'idle');
     const held = await slave(page);
     await page.locator('#master-value-0').fill(String(held[0] + 15));
     await page.getByTestId('master-send').click();
     await explained(page, until(() => master(page), (m) => Math.abs(m[0] - (held[0] + 15)) < 1, 'the master is 15° away'));
-    await mode(page, 'master_slave', 'mestre-escravo');
-    await explained(page, until(() => text(page, 'progress'), (t) => /alinhe o mestre/.test(t), 'the page asks to align the master'));
+    await mode(page, 'master_slave', 'master-slave');
+    await explained(page, until(() => text(page, 'progress'), (t) => /align the master/.test(t), 'the page asks to align the master'));
     await sleep(1000);
     assert.ok(Math.abs((await slave(page))[0] - held[0]) < 1, 'the slave held');
     await page.click('#master-from-slave');
     await page.getByTestId('master-send').click();
-    await explained(page, until(() => text(page, 'progress'), (t) => /segue o mestre/.test(t), 'aligned, the slave follows'));
+    await explained(page, until(() => text(page, 'progress'), (t) => /follows the master/.test(t), 'aligned, the slave follows'));
     assert.deepEqual(page.errors, []);
     await leave(page);
+  },
+
+  async 'CMK: a refused mode switch and an out-of-range jog say why beside their controls; a lost lock is not claimed'(context, server) {
+    const page = await cmk(context, server);
+    await takeControl(page);
+    await page.getByTestId('estop').click();
+    await until(() => text(page, 'stop-state'), (t) => /EMERGENCY LATCHED/.test(t), 'the stop latched');
+    await page.getByTestId('mode-keyboard').click();
+    const said = await explained(
+      page,
+      until(() => text(page, 'said-mode'), (t) => /^the mode switch refused: the arm is stopped/.test(t), 'the refusal beside the mode buttons'),
+    );
+    assert.ok(await page.getByTestId('said-mode').evaluate((line) => line.classList.contains('error')), 'in red');
+    assert.equal(await text(page, 'message'), said, 'the header says the same, not "you hold the control lock"');
+    assert.equal(await text(page, 'mode'), 'mode idle');
+    await page.getByTestId('estop-reset').click();
+    await until(() => text(page, 'stop-state'), (t) => /no stop/.test(t), 'reset');
+    await mode(page, 'keyboard', 'keyboard');
+    const before = await slave(page);
+    await page.fill('#step-joint', '1e9');
+    await page.getByTestId('jog-0-plus').click();
+    await explained(page, until(() => text(page, 'said-jog'), (t) => /joint step.*1000000000/.test(t), 'the refusal beside the jog buttons'));
+    assert.ok(Math.abs((await slave(page))[0] - before[0]) < 0.5, 'J1 did not sweep to its limit');
+    await shoot(page, 'cmk-refusals');
+    await page.fill('#step-joint', '2');
+    await page.getByTestId('jog-0-plus').click();
+    await until(() => text(page, 'said-jog'), (t) => t === 'J1 +2.0° taken', 'a jog that goes through replaces the refusal');
+    // A lock the server does not know (one that lapsed, say): the next heartbeat is refused, and
+    // the page stops claiming the lock.
+    await page.evaluate(() => {
+      window.trajeto.page.lock = 'lapsed';
+    });
+    await until(() => text(page, 'said-mode'), (t) => /does not hold the control lock/.test(t), 'the page says it lost the lock');
+    assert.doesNotMatch(await text(page, 'holder'), /\(you\)/);
+    assert.ok(!(await page.getByTestId('mode-idle').isEnabled()), 'its mode buttons are off');
+    assert.deepEqual(page.errors, []);
+    await takeControl(page);
+    await leave(page);
+  },
+
+  async 'CMK: the event log keeps more than 12 events, filters them by kind, and a fresh page loads them all'(context, server) {
+    const page = await cmk(context, server);
+    await takeControl(page);
+    for (let k = 0; k < 8; k++) {
+      await mode(page, 'keyboard', 'keyboard');
+      await mode(page, 'idle', 'idle');
+    }
+    await page.getByTestId('estop').click();
+    await until(() => text(page, 'stop-state'), (t) => /EMERGENCY LATCHED/.test(t), 'the stop latched');
+    const all = await until(() => logged(page), (items) => items.filter(([kind]) => kind === 'mode_changed').length >= 16, '16 mode changes logged');
+    assert.ok(all.length > 12, `more than 12 events: ${all.length}`);
+    assert.match(all.find(([kind]) => kind === 'mode_changed')[1], /mode (keyboard|idle) → (keyboard|idle)/);
+    await page.getByTestId('event-filter').selectOption('stopped');
+    const stops = (await logged(page)).filter(([, , shown]) => shown);
+    assert.ok(stops.length >= 1 && stops.every(([kind]) => kind === 'stopped'), `only the stops: ${JSON.stringify(stops)}`);
+    assert.match(stops[0][1], /stopped: emergency stop from an operator/);
+    assert.match(await text(page, 'events-count'), new RegExp(`^${stops.length} of \\d+$`));
+    await page.getByTestId('event-filter').selectOption('mode_changed');
+    const changes = (await logged(page)).filter(([, , shown]) => shown);
+    assert.ok(changes.length >= 16 && changes.every(([kind]) => kind === 'mode_changed'), 'only the mode changes');
+    const box = await page.getByTestId('events-card').boundingBox();
+    assert.ok(box.y >= 0 && box.y + box.height <= 800 && box.x + box.width <= 1280, `the log is within 1280×800: ${JSON.stringify(box)}`);
+    await shoot(page, 'cmk-events');
+    await page.getByTestId('event-filter').selectOption('');
+    await page.getByTestId('estop-reset').click();
+    await until(() => text(page, 'stop-state'), (t) => /no stop/.test(t), 'reset');
+    // A page opened now gets the backlog, more than the 32 events a state carries.
+    const kept = (await logged(page)).length;
+    const fresh = await cmk(context, server);
+    await until(() => logged(fresh), (items) => items.length >= kept, `the fresh page shows the ${kept} events`);
+    // A page that missed more events than a state carries (here it held the states' back, as a
+    // busy page would) fills the gap from the backlog.
+    await page.evaluate(async () => {
+      const { page: self, log } = window.trajeto;
+      log.fetching = true;
+      for (let k = 0; k < 40; k++) {
+        const body = JSON.stringify({ operator: self.operator, lock: self.lock, op: 'set_mode', mode: k % 2 ? 'idle' : 'keyboard' });
+        await fetch('/api/cmk/command', { method: 'POST', headers: { 'content-type': 'application/json' }, body });
+      }
+      log.fetching = false;
+    });
+    await explained(page, until(() => logged(page), (items) => items.length >= kept + 40, `the 40 mode changes after the ${kept} events`));
+    assert.deepEqual(page.errors, []);
+    assert.deepEqual(fresh.errors, []);
+    await leave(page);
+  },
+
+  async 'CMK: at 1280×800 and 1920×1080 nothing overflows or clips, and the event log is in view'(context, server) {
+    const page = await cmk(context, server);
+    await until(() => slave(page), (q) => q.length === 6, 'the joints are shown');
+    for (const [width, height] of [[1280, 800], [1920, 1080]]) {
+      await page.setViewportSize({ width, height });
+      const problems = await misfits(page, width >= 1920);
+      assert.deepEqual(problems, [], `at ${width}×${height}: ${problems.join('; ')}`);
+      await shoot(page, `cmk-${width}x${height}`);
+    }
+    await page.setViewportSize({ width: 1280, height: 800 });
+    assert.deepEqual(page.errors, []);
+  },
+
+  async 'CMK: in Portuguese (pt-BR) the page, its refusals and its events are worded in Portuguese'(context, server) {
+    const portuguese = await launch('pt-BR');
+    try {
+      const page = await open(portuguese, server, 'cmk.html');
+      await until(() => text(page, 'mode'), (t) => /^modo \S/.test(t) && !/—/.test(t), 'the state arrives');
+      assert.equal(await page.locator('html').getAttribute('lang'), 'pt');
+      assert.equal(await page.getByTestId('estop').innerText(), 'PARADA DE EMERGÊNCIA');
+      assert.equal(await page.locator('#mode-card h2').innerText(), 'Modo e controle');
+      await takeControl(page, { you: '(você)', running: 'nenhuma parada' });
+      await page.getByTestId('mode-keyboard').click();
+      await until(() => text(page, 'mode'), (t) => t === 'modo teclado', 'keyboard mode');
+      await until(() => text(page, 'events'), (t) => /modo parado → teclado/.test(t), 'the event in Portuguese');
+      await page.getByTestId('estop').click();
+      await until(() => text(page, 'stop-state'), (t) => t === 'EMERGÊNCIA TRAVADA: parada de emergência de um operador', 'the stop in Portuguese');
+      await page.getByTestId('mode-keyboard').click();
+      await until(() => text(page, 'said-mode'), (t) => /^o supervisor recusou a troca de modo: o braço está parado/.test(t), 'the refusal in Portuguese');
+      await until(() => text(page, 'events'), (t) => /o braço parou: parada de emergência/.test(t), 'the stop logged in Portuguese');
+      const problems = await misfits(page, false);
+      assert.deepEqual(problems, [], `the Portuguese words fit at 1280×800: ${problems.join('; ')}`);
+      await shoot(page, 'cmk-pt');
+      await page.getByTestId('estop-reset').click();
+      await until(() => text(page, 'stop-state'), (t) => t === 'em operação: nenhuma parada', 'reset');
+      await page.getByTestId('release-lock').click();
+      await until(() => text(page, 'holder'), (t) => t === 'controle livre', 'the lock is free');
+      assert.deepEqual(page.errors, []);
+    } finally {
+      await portuguese.close();
+    }
   },
 };
