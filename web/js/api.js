@@ -59,10 +59,11 @@ export function rewriteUrl(changes) {
   history.replaceState(null, '', location.pathname + (text ? `?${text}` : ''));
 }
 
-/// This tab's session: the one in the URL, or a new one; a trajectory in `?open=` opens in
-/// it when `openTrajectory` (Simula), and other pages read `?open=` themselves.
+/// This tab's session: the one in the URL, the one the page's first script asked for
+/// (`window.trajetoBoot`, while the modules loaded), or a new one; a trajectory in `?open=`
+/// opens in it when `openTrajectory` (Simula), and other pages read `?open=` themselves.
 export async function tabSession(openTrajectory = false) {
-  let id = param('session');
+  let id = param('session') || (await window.trajetoBoot?.session);
   const open = openTrajectory ? param('open') : null;
   if (!id) {
     id = (await post('/api/sessions', {})).id;
@@ -88,30 +89,40 @@ export function connect(id, handlers, onStatus = () => {}) {
 }
 
 /// The WebSocket at `path`: `handlers[type](message)` for each message; reconnects when
-/// dropped.
+/// dropped. The socket the page's first script opened on `path` is taken over with the
+/// messages it already received.
 /// `onStatus(up, socket)` hears each opening (with the socket, for the page to speak on it) and
 /// each closing.
 export function stream(path, handlers, onStatus = () => {}) {
   let delay = 250;
-  const open = () => {
-    const scheme = location.protocol === 'https:' ? 'wss' : 'ws';
-    const socket = new WebSocket(`${scheme}://${location.host}${path}`);
+  const receive = (event) => {
+    const message = JSON.parse(event.data);
+    const handler = handlers[message.type];
+    if (handler) handler(message);
+  };
+  const watch = (socket) => {
     socket.onopen = () => {
       delay = 250;
       onStatus(true, socket);
     };
-    socket.onmessage = (event) => {
-      const message = JSON.parse(event.data);
-      const handler = handlers[message.type];
-      if (handler) handler(message);
-    };
+    socket.onmessage = receive;
     socket.onclose = () => {
       onStatus(false);
       setTimeout(open, delay);
       delay = Math.min(delay * 2, 5000);
     };
   };
-  open();
+  const open = () => {
+    const scheme = location.protocol === 'https:' ? 'wss' : 'ws';
+    watch(new WebSocket(`${scheme}://${location.host}${path}`));
+  };
+  const early = window.trajetoBoot?.socket;
+  if (early?.path !== path) return open();
+  window.trajetoBoot.socket = null;
+  watch(early.socket);
+  for (const event of early.held) receive(event);
+  if (early.socket.readyState === WebSocket.OPEN) onStatus(true, early.socket);
+  else if (early.socket.readyState === WebSocket.CLOSED) early.socket.onclose();
 }
 
 /// The navigation bar's links carry the tab's session; the page's static text is put in its

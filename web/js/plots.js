@@ -3,6 +3,8 @@
 // and the colliding intervals of a whole-trajectory check as a timeline. Each plot is drawn
 // once into a cache; moving the cursor only redraws the cursor.
 
+import { t } from './i18n.js';
+
 const COLOURS = ['#1f77b4', '#ff7f0e', '#2ca02c', '#9467bd', '#8c564b', '#17becf'];
 const RED = '#e02020';
 
@@ -22,12 +24,16 @@ class Plot {
     this.cache = null;
   }
 
-  /// Draws the static part with `paint(g, width, height)` and keeps it.
+  /// Draws the static part with `paint(g, width, height)` and keeps it, as a canvas the
+  /// cursor's redraws copy from (a copy between canvases, not a round trip through memory).
   build(paint) {
     const { g, width, height } = prepare(this.canvas);
     g.clearRect(0, 0, width, height);
     paint(g, width, height);
-    this.cache = g.getImageData(0, 0, this.canvas.width, this.canvas.height);
+    this.cache ||= document.createElement('canvas');
+    this.cache.width = this.canvas.width;
+    this.cache.height = this.canvas.height;
+    this.cache.getContext('2d').drawImage(this.canvas, 0, 0);
     this.size = { width, height };
   }
 
@@ -35,7 +41,8 @@ class Plot {
   show(overlay) {
     if (!this.cache) return;
     const g = this.canvas.getContext('2d');
-    g.putImageData(this.cache, 0, 0);
+    g.clearRect(0, 0, this.size.width, this.size.height);
+    g.drawImage(this.cache, 0, 0, this.size.width, this.size.height);
     overlay(g, this.size.width, this.size.height);
   }
 }
@@ -191,7 +198,7 @@ export class Timeline extends Plot {
       });
       if (!tests.length) {
         g.fillStyle = '#383';
-        g.fillText('no collision', 4, height / 2 + 3);
+        g.fillText(t('simula.no_collision'), 4, height / 2 + 3);
       }
     });
   }

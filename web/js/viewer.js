@@ -51,19 +51,199 @@ function geometryOf(shape) {
   return new THREE.BoxGeometry(Math.max(x, 0.5), Math.max(y, 0.5), Math.max(z, 0.5)).translate(x / 2, y / 2, z / 2);
 }
 
-function solid(part, colour) {
-  const geometry = geometryOf(part.shape);
-  const material = new THREE.MeshLambertMaterial({ color: colour });
-  const mesh = new THREE.Mesh(geometry, material);
-  mesh.matrixAutoUpdate = false;
-  const edges = new THREE.LineSegments(
-    new THREE.EdgesGeometry(geometry, 30),
-    new THREE.LineBasicMaterial({ color: 0x202020, transparent: true, opacity: 0.45 }),
-  );
-  mesh.add(edges);
-  mesh.userData = { colour, name: part.name };
-  if (part.pose) mesh.matrix.fromArray(part.pose);
-  return mesh;
+/// How many parts one draw call carries: their poses and colours are uniform arrays of its
+/// shaders (32 mat4 and 32 vec3 fit WebGL 2's least vertex uniform space with three's own).
+const BATCH = 32;
+
+/// `base` (a three material) with its vertices placed by their part's pose, and for solids
+/// coloured by their part's colour: attribute `part` indexes the uniform arrays.
+function perPart(base, uniforms) {
+  const solid = 'partColours' in uniforms;
+  base.onBeforeCompile = (shader) => {
+    Object.assign(shader.uniforms, uniforms);
+    const declarations = `attribute float part;\nuniform mat4 partPoses[${BATCH}];\n${solid ? `uniform vec3 partColours[${BATCH}];\n` : ''}`;
+    let text = shader.vertexShader
+      .replace('#include <common>', `#include <common>\n${declarations}`)
+      .replace('#include <begin_vertex>', '#include <begin_vertex>\ntransformed = (partPoses[int(part)] * vec4(transformed, 1.0)).xyz;');
+    if (solid) {
+      text = text
+        .replace('#include <beginnormal_vertex>', '#include <beginnormal_vertex>\nobjectNormal = mat3(partPoses[int(part)]) * objectNormal;')
+        .replace('#include <color_vertex>', 'vColor = vec4(partColours[int(part)], 1.0);');
+    }
+    shader.vertexShader = text;
+  };
+  base.customProgramCacheKey = () => (solid ? 'parts-solid' : 'parts-edges');
+  return base;
+}
+
+/// `geometries` as one, each vertex tagged with the index of the geometry it came from.
+function merged(geometries, indexed) {
+  const out = new THREE.BufferGeometry();
+  const vertices = geometries.reduce((n, g) => n + g.attributes.position.count, 0);
+  const position = new Float32Array(vertices * 3);
+  const normal = indexed ? new Float32Array(vertices * 3) : null;
+  const part = new Float32Array(vertices);
+  const index = [];
+  let at = 0;
+  geometries.forEach((g, k) => {
+    const count = g.attributes.position.count;
+    position.set(g.attributes.position.array, at * 3);
+    if (normal) normal.set(g.attributes.normal.array, at * 3);
+    part.fill(k, at, at + count);
+    if (indexed) for (const i of g.index.array) index.push(i + at);
+    at += count;
+  });
+  out.setAttribute('position', new THREE.BufferAttribute(position, 3));
+  if (normal) out.setAttribute('normal', new THREE.BufferAttribute(normal, 3));
+  out.setAttribute('part', new THREE.BufferAttribute(part, 1));
+  if (indexed) out.setIndex(index);
+  return out;
+}
+
+/// Up to BATCH parts drawn in two draw calls (the solids, their edges) whatever their number:
+/// each part keeps its own pose and colour, set without touching the geometry.
+class PartBatch {
+  constructor(parts, colours) {
+    this.poses = { value: new Float32Array(BATCH * 16) };
+    this.colours = { value: new Float32Array(BATCH * 3) };
+    this.base = colours;
+    this.hit = colours.map(() => false);
+    const geometries = parts.map((p) => geometryOf(p.shape));
+    this.boxes = geometries.map((g) => (g.computeBoundingBox(), g.boundingBox));
+    const solids = new THREE.Mesh(
+      merged(geometries, true),
+      perPart(new THREE.MeshLambertMaterial({ vertexColors: true }), { partPoses: this.poses, partColours: this.colours }),
+    );
+    const edges = new THREE.LineSegments(
+      merged(geometries.map((g) => new THREE.EdgesGeometry(g, 30)), false),
+      perPart(new THREE.LineBasicMaterial({ color: 0x202020, transparent: true, opacity: 0.45 }), { partPoses: this.poses }),
+    );
+    // The shaders move the vertices: three's bounds of the geometry say nothing of where they are.
+    solids.frustumCulled = edges.frustumCulled = false;
+    this.objects = [solids, edges];
+    this.edges = edges;
+    parts.forEach((p, i) => this.pose(i, p.pose || new THREE.Matrix4().elements));
+    colours.forEach((c, i) => this.paint(i, false));
+    for (const g of geometries) g.dispose();
+  }
+
+  pose(i, matrix) {
+    this.poses.value.set(matrix, i * 16);
+  }
+
+  paint(i, colliding) {
+    this.hit[i] = colliding;
+    new THREE.Color(colliding ? COLLIDING : this.base[i]).toArray(this.colours.value, i * 3);
+  }
+
+  /// Part `i`'s world bounds, as it is posed.
+  box(i) {
+    return this.boxes[i].clone().applyMatrix4(new THREE.Matrix4().fromArray(this.poses.value, i * 16));
+  }
+
+  dispose() {
+    for (const o of this.objects) {
+      o.geometry.dispose();
+      o.material.dispose();
+    }
+  }
+}
+
+/// Parts in batches of BATCH, addressed by their index among `parts`.
+class Parts {
+  constructor(parts, colourOf) {
+    this.count = parts.length;
+    this.batches = [];
+    for (let start = 0; start < parts.length; start += BATCH) {
+      const slice = parts.slice(start, start + BATCH);
+      this.batches.push(new PartBatch(slice, slice.map(colourOf)));
+    }
+    this.group = new THREE.Group();
+    for (const b of this.batches) this.group.add(...b.objects);
+  }
+
+  at(i) {
+    return [this.batches[Math.floor(i / BATCH)], i % BATCH];
+  }
+
+  pose(i, matrix) {
+    const [batch, k] = this.at(i);
+    batch.pose(k, matrix);
+  }
+
+  /// Paints the parts in `hit` (a Set of indices) red and the others in their colour; true
+  /// when a colour changed.
+  paint(hit) {
+    let changed = false;
+    for (let i = 0; i < this.count; i++) {
+      const [batch, k] = this.at(i);
+      if (batch.hit[k] !== hit.has(i)) {
+        batch.paint(k, hit.has(i));
+        changed = true;
+      }
+    }
+    return changed;
+  }
+
+  showEdges(on) {
+    for (const b of this.batches) b.edges.visible = on;
+  }
+
+  /// Part `i`'s pose as the shaders have it (a column-major 4×4).
+  poseOf(i) {
+    const [batch, k] = this.at(i);
+    return [...batch.poses.value.subarray(k * 16, k * 16 + 16)];
+  }
+
+  expand(box) {
+    for (let i = 0; i < this.count; i++) {
+      const [batch, k] = this.at(i);
+      box.union(batch.box(k));
+    }
+  }
+
+  dispose() {
+    for (const b of this.batches) b.dispose();
+  }
+}
+
+/// How far, mm, the drawn path may stray from the trace: far below a pixel at the zooms the
+/// views are used at. A long trajectory's path falls from thousands of segments to hundreds,
+/// and each segment costs a software renderer about what a triangle of a solid does.
+const PATH_TOLERANCE_MM = 0.2;
+
+/// Distance, mm, from point `p` to the segment `a`–`b` (each `[x, y, z]`).
+function distanceToSegment(p, a, b) {
+  const ab = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+  const ap = [p[0] - a[0], p[1] - a[1], p[2] - a[2]];
+  const length2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
+  const t = length2 > 0 ? Math.min(1, Math.max(0, (ap[0] * ab[0] + ap[1] * ab[1] + ap[2] * ab[2]) / length2)) : 0;
+  return Math.hypot(ap[0] - t * ab[0], ap[1] - t * ab[1], ap[2] - t * ab[2]);
+}
+
+/// The indices of the trace's points the path is drawn through: Douglas–Peucker within
+/// `tolerance` on each run of points that collide alike, whose ends are always kept.
+function pathPoints(points, colliding, tolerance) {
+  const keep = new Uint8Array(points.length);
+  const stack = [];
+  let start = 0;
+  for (let i = 1; i <= points.length; i++) {
+    if (i < points.length && Boolean(colliding[i]) === Boolean(colliding[start])) continue;
+    stack.push([start, i - 1]);
+    start = i;
+  }
+  while (stack.length) {
+    const [a, b] = stack.pop();
+    keep[a] = keep[b] = 1;
+    let far = -1;
+    let worst = tolerance;
+    for (let i = a + 1; i < b; i++) {
+      const d = distanceToSegment(points[i], points[a], points[b]);
+      if (d > worst) [far, worst] = [i, d];
+    }
+    if (far >= 0) stack.push([a, far], [far, b]);
+  }
+  return [...keep.keys()].filter((i) => keep[i]);
 }
 
 /// True when WebGL runs on the CPU (SwiftShader, llvmpipe): multisampling there costs more
@@ -127,20 +307,21 @@ export class Viewer {
   /// The parts: the robot's body and the tool (posed by `setPoses`), and the cell's static
   /// parts with their world poses.
   setScene(model) {
+    for (const parts of [this.movingParts, this.staticParts]) parts?.dispose();
     this.moving.clear();
     this.statics.clear();
-    this.movingMeshes = model.moving.map((p) => solid(p, ROLE_COLOURS[p.role || 'robot']));
-    this.staticMeshes = model.statics.map((p) => solid(p, ROLE_COLOURS[p.role] || ROLE_COLOURS.obstacle));
-    this.moving.add(...this.movingMeshes);
-    this.statics.add(...this.staticMeshes);
+    this.movingParts = new Parts(model.moving, (p) => ROLE_COLOURS[p.role || 'robot']);
+    this.staticParts = new Parts(model.statics, (p) => ROLE_COLOURS[p.role] || ROLE_COLOURS.obstacle);
+    this.moving.add(this.movingParts.group);
+    this.statics.add(this.staticParts.group);
     this.draw();
   }
 
   /// Frames the views on what is drawn (after the first poses), keeping each view's zoom.
   frame() {
-    this.scene.updateMatrixWorld(true);
     const box = new THREE.Box3();
-    for (const group of [this.moving, this.statics]) box.expandByObject(group);
+    this.movingParts?.expand(box);
+    this.staticParts?.expand(box);
     if (box.isEmpty()) return;
     box.expandByPoint(new THREE.Vector3(0, 0, 0));
     box.getCenter(this.centre);
@@ -148,25 +329,31 @@ export class Viewer {
     this.reset();
   }
 
-  static paint(mesh, colliding) {
-    mesh.material.color.setHex(colliding ? COLLIDING : mesh.userData.colour);
-    mesh.material.emissive?.setHex(colliding ? 0x400000 : 0x000000);
-  }
-
   /// The moving parts' world poses, the tool centre point's frame, and which parts collide.
   setPoses(poses, collidingMoving = [], collidingStatic = [], tcpPose = null) {
-    if (!this.movingMeshes || poses.length !== this.movingMeshes.length) return;
-    poses.forEach((m, i) => this.movingMeshes[i].matrix.fromArray(m));
-    const hitMoving = new Set(collidingMoving);
-    const hitStatic = new Set(collidingStatic);
-    this.movingMeshes.forEach((mesh, i) => Viewer.paint(mesh, hitMoving.has(i)));
-    this.staticMeshes.forEach((mesh, i) => Viewer.paint(mesh, hitStatic.has(i)));
+    if (!this.movingParts || poses.length !== this.movingParts.count) return;
+    poses.forEach((m, i) => this.movingParts.pose(i, m));
+    this.movingParts.paint(new Set(collidingMoving));
+    this.staticParts.paint(new Set(collidingStatic));
     if (tcpPose) {
       this.tcp.matrix.fromArray(tcpPose);
       this.tcp.visible = true;
     }
     this.posed = true;
     this.draw();
+  }
+
+  /// While the trajectory plays, the orthographic views leave the parts' edges out (a software
+  /// renderer draws a frame in two thirds of the time without them); the 3D view keeps them.
+  setPlaying(playing) {
+    if (this.playing === playing) return;
+    this.playing = playing;
+    this.draw();
+  }
+
+  /// Moving part `i`'s pose as it is drawn (column-major 4×4), for the tests.
+  drawnPose(i) {
+    return this.movingParts.poseOf(i);
   }
 
   /// The end effector's path, red where it collides.
@@ -177,13 +364,14 @@ export class Viewer {
     }
     this.path = null;
     if (points.length < 2) return this.draw();
-    const positions = new Float32Array(points.length * 3);
-    const colours = new Float32Array(points.length * 3);
+    const kept = pathPoints(points, colliding, PATH_TOLERANCE_MM);
+    const positions = new Float32Array(kept.length * 3);
+    const colours = new Float32Array(kept.length * 3);
     const normal = new THREE.Color(PATH);
     const red = new THREE.Color(COLLIDING);
-    points.forEach((p, i) => {
-      positions.set(p, i * 3);
-      (colliding[i] ? red : normal).toArray(colours, i * 3);
+    kept.forEach((k, i) => {
+      positions.set(points[k], i * 3);
+      (colliding[k] ? red : normal).toArray(colours, i * 3);
     });
     const geometry = new THREE.BufferGeometry();
     geometry.setAttribute('position', new THREE.BufferAttribute(positions, 3));
@@ -295,9 +483,15 @@ export class Viewer {
     this.draw();
   }
 
+  /// Takes the canvas and the views' sizes from the page (once per change of size or layout:
+  /// reading them in every frame would make the browser lay the page out in every frame).
   resize() {
-    const { width, height } = this.container.getBoundingClientRect();
-    if (width > 0 && height > 0) this.renderer.setSize(width, height, false);
+    const box = this.container.getBoundingClientRect();
+    if (box.width > 0 && box.height > 0) this.renderer.setSize(box.width, box.height, false);
+    for (const view of Object.values(this.views)) {
+      const rect = view.element.getBoundingClientRect();
+      view.rect = [rect.left - box.left, box.bottom - rect.bottom, rect.width, rect.height];
+    }
     this.draw();
   }
 
@@ -329,15 +523,13 @@ export class Viewer {
   }
 
   render() {
-    const box = this.canvas.getBoundingClientRect();
     const renderer = this.renderer;
     renderer.setScissorTest(false);
     renderer.clear();
     renderer.setScissorTest(true);
     for (const name of this.visible()) {
       const view = this.views[name];
-      const rect = view.element.getBoundingClientRect();
-      const [x, y, w, h] = [rect.left - box.left, box.bottom - rect.bottom, rect.width, rect.height];
+      const [x, y, w, h] = view.rect;
       if (w <= 0 || h <= 0) continue;
       renderer.setViewport(x, y, w, h);
       renderer.setScissor(x, y, w, h);
@@ -347,6 +539,8 @@ export class Viewer {
       } else {
         this.placeOrtho(view, w / h);
       }
+      const edges = name === '3d' || !this.playing;
+      for (const parts of [this.movingParts, this.staticParts]) parts?.showEdges(edges);
       renderer.render(this.scene, view.camera);
     }
     // When the robot was first drawn, ms from the page's start (the load benchmark reads it).
