@@ -95,7 +95,7 @@ function stopText(reason, text = '') {
   }
 }
 
-/// A refusal's params in words: the command, the mode it needs, the field, angles to 0.1°.
+/// A refusal's params in words: the command, the mode it needs, the recording, angles to 0.1°.
 function wordedParams(params = {}) {
   const words = { ...params };
   for (const [name, value] of Object.entries(params)) {
@@ -103,7 +103,7 @@ function wordedParams(params = {}) {
   }
   if (params.command) words.command = commandName(params.command);
   if (params.needs) words.needs = modeName(params.needs);
-  if (params.field) words.field = word('cmk.field', params.field);
+  if (params.what) words.what = word('cmk.recording_kind', params.what);
   return words;
 }
 

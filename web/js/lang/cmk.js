@@ -238,10 +238,11 @@ export default {
   'cmk.command.jog': { en: 'the jog', pt: 'o jog' },
   'cmk.command.run': { en: 'the run', pt: 'a execução' },
   'cmk.command.velocity': { en: 'the velocity', pt: 'a velocidade' },
-  'cmk.command.gamepad': { en: 'the gamepad', pt: 'o gamepad' },
   'cmk.command.gripper': { en: 'the gripper', pt: 'a garra' },
   'cmk.command.self_test': { en: 'the self-test', pt: 'o auto-teste' },
-  'cmk.command.master': { en: 'the master', pt: 'o mestre' },
+  'cmk.command.set_calibration': { en: 'the calibration', pt: 'a calibração' },
+  'cmk.command.reset_emergency': { en: 'the emergency reset', pt: 'o rearme da emergência' },
+  'cmk.command.acknowledge': { en: 'the acknowledgement', pt: 'o reconhecimento' },
 
   // The stops (the snapshot's `stop.reason`).
   'cmk.reason.emergency_stop.operator': { en: 'emergency stop from an operator', pt: 'parada de emergência de um operador' },
@@ -321,7 +322,6 @@ export default {
   'cmk.event.mode_changed': { en: 'mode {from} → {to}', pt: 'modo {from} → {to}' },
   'cmk.event.stopped': { en: 'stopped: {reason}', pt: 'o braço parou: {reason}' },
   'cmk.event.stop_cleared': { en: 'stop cleared', pt: 'parada desfeita' },
-  'cmk.event.refused': { en: 'refused: {reason}', pt: 'recusado: {reason}' },
   'cmk.event.run_completed': { en: 'run completed: {points} points in {duration} s', pt: 'execução concluída: {points} pontos em {duration} s' },
   'cmk.event.run_ended': { en: 'run ended: {end}', pt: 'execução terminada: {end}' },
   'cmk.event.self_test_passed': { en: 'self-test passed', pt: 'auto-teste aprovado' },
@@ -332,19 +332,9 @@ export default {
   },
   'cmk.event.channel_fault': { en: '{channel} reads badly ({fault}); the arm goes on', pt: '{channel} lê mal ({fault}); o braço continua' },
 
-  // The fields a `bad_value` names (common.js words it: "{field} = {value} is out of range").
-  'cmk.field.step_deg': { en: 'joint step (°)', pt: 'passo da junta (°)' },
-  'cmk.field.step': { en: 'Cartesian step', pt: 'passo cartesiano' },
-  'cmk.field.joint': { en: 'joint', pt: 'junta' },
-  'cmk.field.axis': { en: 'axis', pt: 'eixo' },
-  'cmk.field.speed_percent': { en: 'speed (%)', pt: 'velocidade (%)' },
-  'cmk.field.min_change_deg': { en: 'minimum change (°)', pt: 'variação mínima (°)' },
-  'cmk.field.tolerance_lsb': { en: 'tolerance (counts)', pt: 'tolerância (contagens)' },
-  'cmk.field.deadband': { en: 'deadband', pt: 'zona morta' },
-  'cmk.field.linear_mm_s': { en: 'linear scale (mm/s)', pt: 'escala linear (mm/s)' },
-  'cmk.field.angular_deg_s': { en: 'angular scale (°/s)', pt: 'escala angular (°/s)' },
-  'cmk.field.joints_deg': { en: "master's joint target (°)", pt: 'alvo de junta do mestre (°)' },
-  'cmk.field.gripper_percent': { en: "master's gripper (%)", pt: 'garra do mestre (%)' },
+  // The recordings an `already_recording` or `not_recording` names.
+  'cmk.recording_kind.mcap': { en: 'MCAP', pt: 'MCAP' },
+  'cmk.recording_kind.trajectory': { en: 'trajectory', pt: 'de trajetória' },
 
   // The supervisor's refusals, by kind (README, "Console errors").
   'error.lock_held': { en: 'the control lock is held by {holder}', pt: 'o controle está com {holder}' },
@@ -372,6 +362,17 @@ export default {
     pt: 'o supervisor recusou {command}: a J{joint} iria a {value_deg}°, além dos limites ({min_deg}° a {max_deg}°)',
   },
   'error.no_joint': { en: '{command} refused: the arm has no joint {joint} (0–5)', pt: 'o supervisor recusou {command}: o braço não tem a junta {joint} (0–5)' },
+  'error.already_recording': { en: 'a {what} recording is already under way', pt: 'já há uma gravação {what} em curso' },
+  'error.not_recording': { en: 'no {what} recording is under way', pt: 'não há gravação {what} em curso' },
+  'error.run_stopped': { en: 'the arm was stopped: {reason}', pt: 'o braço foi parado: {reason}' },
+  'error.bad_calibration': { en: 'calibration: {problem}', pt: 'calibração: {problem}' },
+  'error.cannot_record': { en: 'cannot record into {path}', pt: 'não foi possível gravar em {path}' },
+  'error.no_wizard': { en: 'start the calibration first', pt: 'inicie a calibração primeiro' },
+  'error.master_no_answer': { en: 'the master-arm panel: the device did not answer', pt: 'painel do braço mestre: o dispositivo não respondeu' },
+  'error.master_not_rig': {
+    en: 'the master-arm panel: the device is not the virtual rig: move the real master by hand',
+    pt: 'painel do braço mestre: o dispositivo não é o rig virtual: mova o mestre real com a mão',
+  },
   'error.no_verdict': { en: '{command}: the control loop did not answer in time', pt: '{command}: o laço de controle não respondeu a tempo' },
   'error.queue_full': { en: "the controller's command queue is full; try again", pt: 'a fila de comandos do controlador está cheia; tente de novo' },
   'error.not_running': { en: 'the controller is not running', pt: 'o controlador não está rodando' },
