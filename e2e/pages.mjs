@@ -56,7 +56,7 @@ export const scenarios = {
     assert.match(await testid(page, 'plots-caption'), new RegExp(`the plan of two\\.toml, ${points} points`));
     await page.screenshot({ path: join(ARTIFACTS, 'trajeto-planned.png') });
     await page.click('#save');
-    await until(() => page.locator('#message').innerText(), (m) => /two\.toml/.test(m), 'task saved');
+    await until(() => page.locator('#message').innerText(), (m) => m === 'task saved in two.toml', 'task saved');
     assert.match(readFileSync(join(server.root, 'two.toml'), 'utf8'), /\[\[segment\]\]/);
     await page.getByTestId('open-in-simula').click();
     await until(() => number(page, 'point-count'), (n) => n === points, 'Simula shows the planned trajectory');

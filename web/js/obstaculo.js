@@ -43,8 +43,11 @@ function walk(cell) {
   return { nodes, primitives, groups };
 }
 
-/// A row of the parts table: its name cell (indented by depth), then `cells`.
-const row = (depth, name, ...cells) => el('tr', {}, el('td', { class: 'name', style: `padding-left: ${4 + depth * 12}px` }, name), el('td'), ...cells);
+/// The name cell of a row, indented by the depth in the tree.
+const nameCell = (depth, attributes, ...content) => el('td', { class: 'name', style: `padding-left: ${4 + depth * 12}px`, ...attributes }, ...content);
+
+/// A row of the parts table: its name cell, then `cells`.
+const row = (depth, name, ...cells) => el('tr', {}, nameCell(depth, {}, name), el('td'), ...cells);
 
 /// The editable pose of `object` in its file; `key` says which object (`data-k` or `data-n`).
 const localRow = (object, depth, key) =>
@@ -61,7 +64,7 @@ const localRow = (object, depth, key) =>
 /// dimensions, pose in its file and pose in the world.
 function nodeRows(node, n, part) {
   const { object, depth } = node;
-  const title = (...rest) => el('td', { class: 'name', colspan: 2, style: `padding-left: ${4 + depth * 12}px` }, ...rest);
+  const title = (...content) => nameCell(depth, { colspan: 2 }, ...content);
   if (!object.kind.primitive) {
     return [
       el('tr', {}, title('▾ ', el('b', {}, object.name), ' ', el('span', { class: 'kind' }, t('obstaculo.group'))), el('td', { colspan: 7 })),
