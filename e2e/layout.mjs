@@ -101,8 +101,9 @@ function problems({ panels, documentScrolls }) {
   return found;
 }
 
-/// Measures `page` at each size, with a screenshot of each; fails with every problem found.
-async function measure(page, label, documentScrolls = false) {
+/// Measures `page` at each size, with a screenshot of each (`layout-LABEL-WIDTH.png`); fails
+/// with every problem found.
+export async function measure(page, label, documentScrolls = false) {
   const all = [];
   for (const [width, height] of SIZES) {
     await page.setViewportSize({ width, height });

@@ -5,7 +5,7 @@ import assert from 'node:assert/strict';
 import { mkdtempSync, readFileSync, readdirSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { scenarios as layoutScenarios, SIZES } from './layout.mjs';
+import { scenarios as layoutScenarios, measure, SIZES } from './layout.mjs';
 import { ARTIFACTS, launch, open, startConsole, stopConsole, until } from './lib.mjs';
 import { number, robotPixels, shoot } from './simula.mjs';
 
@@ -216,9 +216,15 @@ export const scenarios = {
       assert.match(await testid(page, 'status'), /^não planejada até o fim: tarefa\.toml para no segmento 2 após \d+ pontos$/);
       assert.equal(await page.locator('#plan').innerText(), 'Planejar');
       await page.screenshot({ path: join(ARTIFACTS, 'trajeto-pt.png') });
+      await measure(page, 'trajeto-pt');
       const scene = await open(portuguese, server, 'obstaculo.html');
       await until(() => testid(scene, 'status'), (t) => /^examples\/cells\/simulation3\.toml · 11 primitivas$/.test(t), 'the footer in Portuguese');
       assert.match(await testid(scene, 'summary'), /11 primitivas em 4 grupos, robô manutec-r3/);
+      await measure(scene, 'obstaculo-pt');
+      const sistema = await open(portuguese, server, 'index.html');
+      await until(() => sistema.getByTestId('file').count(), (n) => n > 0, 'the files are listed');
+      assert.match(await sistema.getByTestId('file').first().innerText(), /^(célula|definição|tarefa|trajetória)/);
+      await measure(sistema, 'sistema-pt', true);
     } finally {
       await portuguese.close();
     }
