@@ -38,11 +38,16 @@ async function takeControl(page, words = { you: '(you)', running: 'no stop' }) {
     'this page holds the lock',
     20_000,
   );
-  // A stop left by an earlier scenario (a lapsed heartbeat) is cleared first.
-  for (const button of ['acknowledge', 'estop-reset']) {
-    if (await page.getByTestId(button).isVisible()) await page.getByTestId(button).click({ timeout: 1000 }).catch(() => {});
-  }
-  await until(() => text(page, 'stop-state'), (t) => t.includes(words.running), 'no stop in force');
+  // A stop left by an earlier scenario (a lapsed heartbeat), or one a loaded machine's late
+  // I/O answer causes meanwhile, is cleared first.
+  const clear = async () => {
+    for (const button of ['acknowledge', 'estop-reset']) {
+      const control = page.getByTestId(button);
+      if ((await control.isVisible()) && (await control.isEnabled())) await control.click({ timeout: 1000 }).catch(() => {});
+    }
+    return text(page, 'stop-state');
+  };
+  await explained(page, until(clear, (t) => t.includes(words.running), 'no stop in force'));
 }
 
 /// The event log's entries: `[kind, text, shown]` each, newest first.
@@ -287,7 +292,7 @@ export const scenarios = {
     await page.getByTestId('mode-keyboard').click();
     const said = await explained(
       page,
-      until(() => text(page, 'said-mode'), (t) => /^the mode switch refused: the arm is stopped/.test(t), 'the refusal beside the mode buttons'),
+      until(() => text(page, 'said-mode'), (t) => /^the mode switch was refused: the arm is stopped/.test(t), 'the refusal beside the mode buttons'),
     );
     assert.ok(await page.getByTestId('said-mode').evaluate((line) => line.classList.contains('error')), 'in red');
     assert.equal(await text(page, 'message'), said, 'the header says the same, not "you hold the control lock"');
@@ -387,7 +392,7 @@ export const scenarios = {
       assert.equal(await page.locator('#mode-card h2').innerText(), 'Modo e controle');
       await takeControl(page, { you: '(você)', running: 'nenhuma parada' });
       await page.getByTestId('mode-keyboard').click();
-      await until(() => text(page, 'mode'), (t) => t === 'modo teclado', 'keyboard mode');
+      await explained(page, until(() => text(page, 'mode'), (t) => t === 'modo teclado', 'keyboard mode'));
       await until(() => text(page, 'events'), (t) => /modo parado → teclado/.test(t), 'the event in Portuguese');
       await page.getByTestId('estop').click();
       await until(() => text(page, 'stop-state'), (t) => t === 'EMERGÊNCIA TRAVADA: parada de emergência de um operador', 'the stop in Portuguese');

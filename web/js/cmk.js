@@ -301,8 +301,11 @@ function buildMaster(limits) {
   );
 }
 
+/// The master panel's targets from readings, within the sliders' ranges (a gripper reads a
+/// little past 100 % when closed, which the server would refuse as a target).
 function setMaster(joints, gripper) {
-  [...joints, gripper].forEach((v, i) => {
+  const ranges = [...page.state.limits_deg, [0, 100]];
+  [...joints, gripper].map((v, i) => Math.min(ranges[i][1], Math.max(ranges[i][0], v))).forEach((v, i) => {
     $(`master-${i}`).value = v;
     $(`master-value-${i}`).value = fmt(v, 1);
   });
