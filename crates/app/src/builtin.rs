@@ -51,6 +51,11 @@ const FILES: [(&str, &[u8]); 13] = embedded![
     "examples/cells/kraft/VOLANT_K.DEF",
 ];
 
+/// The Kraft cell's files, each with its path from the repository's root.
+pub fn kraft_cell_files() -> &'static [(&'static str, &'static [u8])] {
+    &FILES
+}
+
 /// The Kraft cell's files laid over `below`, under `root` (where `below` reads relative
 /// paths from: `.` for the current directory, or a bounded disk's root).
 pub fn kraft_cell_source(below: Arc<dyn Source>, root: &Path) -> Memory {

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use trajeto_io::{ErrorKind, FileError, excerpt};
+use trajeto_io::{ErrorCode, ErrorKind, FileError, excerpt};
 use trajeto_kin::KinError;
 use trajeto_plan::PlanError;
 use trajeto_scene::SceneError;
@@ -71,6 +71,30 @@ impl AppError {
             }
             AppError::NoRobot { .. } | AppError::HeaderCannotName { .. } => ErrorKind::BadInput,
             AppError::Json { .. } => ErrorKind::Internal,
+        }
+    }
+
+    /// Its id and params.
+    pub fn code(&self) -> ErrorCode {
+        match self {
+            AppError::File(e) => e.code(),
+            AppError::Robot(e) => e.code(),
+            AppError::Scene(e) => e.code(),
+            AppError::TaskCell { source, .. } | AppError::HeaderCell { source, .. } => source.code(),
+            AppError::Plan(e) => e.code(),
+            AppError::RobotMismatch { task_robot, cell_robot, .. } => ErrorCode::new("robot_mismatch")
+                .text("robot", excerpt(task_robot))
+                .text("cell_robot", excerpt(cell_robot)),
+            AppError::NoRobot { trajectory } => ErrorCode::new("no_robot").path("path", trajectory),
+            AppError::OtherRobot { trajectory, named, given } => ErrorCode::new("other_robot")
+                .path("path", trajectory)
+                .text("named", excerpt(named))
+                .text("given", excerpt(given)),
+            AppError::BaseCorrection { trajectory, name } => {
+                ErrorCode::new("base_correction").path("path", trajectory).text("name", excerpt(name))
+            }
+            AppError::HeaderCannotName { what } => ErrorCode::new("header_cannot_name").text("what", what),
+            AppError::Json { path, .. } => ErrorCode::new("cannot_write").path("path", path),
         }
     }
 }

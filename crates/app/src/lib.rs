@@ -22,7 +22,7 @@ mod links;
 mod planning;
 mod project;
 
-pub use builtin::{KRAFT_CELL, kraft_cell, kraft_cell_source, lay_over};
+pub use builtin::{KRAFT_CELL, kraft_cell, kraft_cell_files, kraft_cell_source, lay_over};
 pub use derive::{interpolate_via, save_derived};
 pub use error::AppError;
 pub use ik::{IkAnswer, IkMethod, solve_ik};

@@ -3,7 +3,7 @@
 use std::io;
 use std::path::PathBuf;
 
-use crate::ErrorKind;
+use crate::{ErrorCode, ErrorKind};
 
 /// A file that could not be read or written. The I/O error, where there is one, is the
 /// error's source (its message is not repeated in this one's).
@@ -65,6 +65,25 @@ impl FileError {
                 io::ErrorKind::PermissionDenied => ErrorKind::Refused,
                 _ => ErrorKind::Internal,
             },
+        }
+    }
+
+    /// Its id and params (the file as the path it was given by).
+    pub fn code(&self) -> ErrorCode {
+        let at = |id| ErrorCode::new(id).path("path", self.path());
+        match self {
+            FileError::NotFound { .. } => at("no_file"),
+            FileError::NotRegular { .. } => at("not_regular"),
+            FileError::TooLarge { limit, .. } => at("too_large").number("limit_bytes", *limit as f64),
+            FileError::OutsideRoot { .. } => at("outside_root"),
+            FileError::NotText { line, .. } => at("not_text").count("line", *line),
+            FileError::Read { source, .. } if source.kind() == io::ErrorKind::PermissionDenied => at("no_permission"),
+            FileError::Write { source, .. } if source.kind() == io::ErrorKind::PermissionDenied => at("no_permission"),
+            FileError::Read { .. } => at("cannot_read"),
+            FileError::Write { .. } => at("cannot_write"),
+            FileError::Clash { what, other, .. } => at("clash").text("what", what).text("other", other),
+            FileError::DanglingLink { .. } => at("dangling_link"),
+            FileError::Changed { .. } => at("changed_on_disk"),
         }
     }
 

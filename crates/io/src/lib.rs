@@ -14,6 +14,7 @@
 //! - `fuzz` (feature `fuzz`): mutated seeds for the parsers' fuzz tests.
 
 mod atomic;
+mod code;
 mod error;
 #[cfg(feature = "fuzz")]
 pub mod fuzz;
@@ -24,11 +25,12 @@ mod source;
 mod text;
 
 pub use atomic::{TEMPORARY_MARK, write_atomically};
+pub use code::{ErrorCode, Param};
 pub use error::FileError;
 pub use kind::ErrorKind;
 pub use outputs::Outputs;
 pub use resolve::{find, parent_dir};
-pub use source::{Disk, Memory, Source, normalize};
+pub use source::{Disk, Layered, Memory, Source, normalize};
 pub use text::{LineIndex, Short, decode_legacy, decode_utf8, excerpt, message_chain, short_message, toml_problem};
 
 /// Largest description, task, cell or definition file read, bytes (16 MiB): these are written

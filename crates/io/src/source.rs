@@ -210,6 +210,48 @@ impl Source for Memory {
     }
 }
 
+/// Two sources, one read before the other: a path `over` has no file at is read from `under`
+/// (the disk first, files built into the program where the disk has none).
+#[derive(Debug, Clone)]
+pub struct Layered {
+    over: Arc<dyn Source>,
+    under: Arc<dyn Source>,
+}
+
+impl Layered {
+    pub fn new(over: Arc<dyn Source>, under: Arc<dyn Source>) -> Self {
+        Self { over, under }
+    }
+}
+
+impl Source for Layered {
+    fn read(&self, path: &Path, limit_bytes: u64) -> Result<Vec<u8>, FileError> {
+        match self.over.read(path, limit_bytes) {
+            Err(FileError::NotFound { .. }) if self.under.is_file(path) => self.under.read(path, limit_bytes),
+            read => read,
+        }
+    }
+
+    fn is_file(&self, path: &Path) -> bool {
+        self.over.is_file(path) || self.under.is_file(path)
+    }
+
+    fn entries(&self, dir: &Path) -> Vec<String> {
+        let mut names = self.over.entries(dir);
+        names.extend(self.under.entries(dir));
+        names.sort();
+        names.dedup();
+        names
+    }
+
+    fn identity(&self, path: &Path) -> PathBuf {
+        match self.over.is_file(path) || !self.under.is_file(path) {
+            true => self.over.identity(path),
+            false => self.under.identity(path),
+        }
+    }
+}
+
 /// `path` with `.` removed and `..` applied lexically (a leading `..` of a relative path is
 /// kept); an empty result is `.`. Symbolic links are not looked at.
 pub fn normalize(path: &Path) -> PathBuf {
@@ -244,6 +286,17 @@ mod tests {
         assert_eq!(normalize(Path::new("/x/../../y")), Path::new("/y"));
         assert_eq!(normalize(Path::new("a/..")), Path::new("."));
         assert_eq!(normalize(Path::new("../../a")), Path::new("../../a"));
+    }
+
+    #[test]
+    fn layered_reads_the_upper_source_first_and_the_lower_where_it_has_no_file() {
+        let upper: Arc<dyn Source> = Arc::new(Memory::new().with_file("a.txt", "upper"));
+        let lower: Arc<dyn Source> = Arc::new(Memory::new().with_file("a.txt", "lower").with_file("b.txt", "lower"));
+        let layered = Layered::new(upper, lower);
+        assert_eq!(layered.read(Path::new("a.txt"), 10).unwrap(), b"upper");
+        assert_eq!(layered.read(Path::new("b.txt"), 10).unwrap(), b"lower");
+        assert!(matches!(layered.read(Path::new("c.txt"), 10), Err(FileError::NotFound { .. })));
+        assert_eq!(layered.entries(Path::new(".")), ["a.txt", "b.txt"]);
     }
 
     #[test]

@@ -1,7 +1,7 @@
 //! The errors of the kinematics crate. Names from a description file are quoted as short
 //! excerpts: a file may hold a name of a mebibyte.
 
-use trajeto_io::{ErrorKind, FileError, excerpt};
+use trajeto_io::{ErrorCode, ErrorKind, FileError, excerpt};
 
 use crate::pose::PoseProblem;
 
@@ -92,6 +92,44 @@ impl KinError {
             KinError::UnknownRobot { .. } => ErrorKind::NotFound,
             KinError::File(e) => e.kind(),
             _ => ErrorKind::BadInput,
+        }
+    }
+
+    /// Its id and params (joints 1-based, as the message says them).
+    pub fn code(&self) -> ErrorCode {
+        let whole = self.to_string();
+        match self {
+            KinError::UnknownRobot { name, .. } => ErrorCode::new("unknown_robot").text("name", excerpt(name)),
+            KinError::File(e) => e.code(),
+            KinError::Description { file, line, .. } => ErrorCode::bad_file(file, Some(*line), &whole),
+            KinError::Urdf { file, line, .. } => ErrorCode::bad_file(file, *line, &whole),
+            KinError::Invalid { origin, problem } => {
+                ErrorCode::new("bad_robot").text("robot", excerpt(origin)).text("problem", problem)
+            }
+            KinError::WrongJointCount { expected, got } => {
+                ErrorCode::new("joint_count").count("expected", *expected).count("got", *got)
+            }
+            KinError::JointNotFinite { joint, value } => ErrorCode::new("bad_value")
+                .text("field", format!("joint {joint}"))
+                .number("value", *value)
+                .text("range", "a finite number"),
+            KinError::NotAPose { problem } => ErrorCode::new("not_a_pose").text("problem", problem),
+            KinError::OutOfLimit { joint, value_deg, min_deg, max_deg } => {
+                ErrorCode::beyond_limit(*joint, *value_deg, *min_deg, *max_deg)
+            }
+            KinError::NoJoint { index } => ErrorCode::new("no_joint").count("joint", index + 1),
+            KinError::UnknownJoint { name, .. } => ErrorCode::new("unknown_joint").text("name", excerpt(name)),
+            KinError::BadOption { option, problem } => {
+                ErrorCode::new("bad_option").text("option", option).text("range", problem)
+            }
+            KinError::Unreachable { .. } | KinError::OutOfReach { .. } | KinError::NoSolutionWithinLimits { .. } => {
+                ErrorCode::new("out_of_reach").text("problem", whole)
+            }
+            KinError::NoAnalyticSolution { robot, .. } => {
+                ErrorCode::new("no_analytic_solution").text("robot", excerpt(robot))
+            }
+            KinError::Unwritable { robot, .. } => ErrorCode::new("unwritable_robot").text("robot", excerpt(robot)),
+            KinError::TipOfNonUrdf { robot, .. } => ErrorCode::new("tip_of_non_urdf").text("robot", excerpt(robot)),
         }
     }
 }

@@ -1,6 +1,6 @@
 //! The error of the planning crate, and the problems it reports.
 
-use trajeto_io::{ErrorKind, FileError, Short};
+use trajeto_io::{ErrorCode, ErrorKind, FileError, Short};
 use trajeto_kin::KinError;
 use trajeto_scene::SceneError;
 
@@ -73,6 +73,54 @@ impl PlanError {
             PlanError::Edit(EditError::NoSuchPoint { .. }) => ErrorKind::NotFound,
             PlanError::Stopped(_) => ErrorKind::Refused,
             _ => ErrorKind::BadInput,
+        }
+    }
+
+    /// Its id and params: a file that does not read as a task or a trajectory is `bad_file`.
+    pub fn code(&self) -> ErrorCode {
+        let whole = self.to_string();
+        match self {
+            PlanError::File(e) => e.code(),
+            PlanError::Robot(e) | PlanError::JointLimits { source: e, .. } | PlanError::Start { source: e } => e.code(),
+            PlanError::Scene(e) => e.code(),
+            PlanError::TaskSyntax { file, line, .. } => ErrorCode::bad_file(file, Some(*line), &whole),
+            PlanError::InvalidTask { file, place, problem } => {
+                ErrorCode::new("bad_task").text("path", file).text("place", place).text("problem", problem)
+            }
+            PlanError::Segment { segment, problem } => {
+                ErrorCode::new("bad_segment").count("segment", *segment).text("problem", problem)
+            }
+            PlanError::BadOption { option, range } => {
+                ErrorCode::new("bad_option").text("option", option).text("range", range)
+            }
+            PlanError::Stopped(stop) => ErrorCode::new("stopped").text("reason", stop),
+            PlanError::TrajectoryFile(e) => {
+                let (file, line) = match e {
+                    TrajectoryFileError::OtherRobot { file, named, given } => {
+                        return ErrorCode::new("other_robot")
+                            .path("path", file)
+                            .text("named", trajeto_io::excerpt(named))
+                            .text("given", trajeto_io::excerpt(given));
+                    }
+                    TrajectoryFileError::NotATrajectory { file }
+                    | TrajectoryFileError::BadHeaderValue { file, .. }
+                    | TrajectoryFileError::NonFiniteValue { file, .. } => (file, None),
+                    TrajectoryFileError::Header { file, line, .. }
+                    | TrajectoryFileError::Truncated { file, line, .. }
+                    | TrajectoryFileError::MissingValue { file, line, .. }
+                    | TrajectoryFileError::ColumnCount { file, line, .. }
+                    | TrajectoryFileError::BadNumber { file, line, .. }
+                    | TrajectoryFileError::NonFinite { file, line, .. }
+                    | TrajectoryFileError::BadMark { file, line, .. } => (file, Some(*line)),
+                };
+                ErrorCode::bad_file(&file.display().to_string(), line, &whole)
+            }
+            PlanError::Edit(EditError::NoSuchPoint { number, len }) => {
+                ErrorCode::new("no_point").count("number", *number).count("len", *len)
+            }
+            PlanError::Edit(e) => ErrorCode::new("bad_edit").text("problem", e),
+            PlanError::Interp(e) => ErrorCode::new("bad_interp").text("problem", e),
+            PlanError::Timing(e) => ErrorCode::new("bad_timing").text("problem", e),
         }
     }
 }

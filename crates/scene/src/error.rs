@@ -1,6 +1,6 @@
 //! The errors of the scene crate.
 
-use trajeto_io::{ErrorKind, FileError, Short};
+use trajeto_io::{ErrorCode, ErrorKind, FileError, Short};
 use trajeto_kin::KinError;
 
 /// What can go wrong when reading objects and cells or naming collision tests.
@@ -101,6 +101,41 @@ impl SceneError {
             SceneError::Entry { source, .. } => source.kind(),
             SceneError::MissingChild { .. } | SceneError::MissingHeaderFile { .. } => ErrorKind::NotFound,
             _ => ErrorKind::BadInput,
+        }
+    }
+
+    /// Its id and params: a file that does not read as a definition or a cell is `bad_file`.
+    pub fn code(&self) -> ErrorCode {
+        let whole = self.to_string();
+        match self {
+            SceneError::File(e) => e.code(),
+            SceneError::Robot(e) => e.code(),
+            SceneError::Entry { source, .. } => source.code(),
+            SceneError::MissingChild { file, child, .. } => {
+                ErrorCode::new("no_file").text("path", child).text("named_by", file)
+            }
+            SceneError::MissingHeaderFile { name, dir, .. } => {
+                ErrorCode::new("no_file").text("path", name).text("named_by", dir)
+            }
+            SceneError::MissingValue { file, line, .. }
+            | SceneError::NotANumber { file, line, .. }
+            | SceneError::OutOfRange { file, line, .. }
+            | SceneError::UnknownKeyword { file, line, .. }
+            | SceneError::TooManyChildren { file, line }
+            | SceneError::CompositeCycle { file, line, .. }
+            | SceneError::TooManyParts { file, line, .. }
+            | SceneError::UnexpectedLine { file, line, .. }
+            | SceneError::CellSyntax { file, line, .. }
+            | SceneError::Cell { file, line, .. } => ErrorCode::bad_file(file, Some(*line), &whole),
+            SceneError::NoRobot => ErrorCode::new("no_robot"),
+            SceneError::UnknownTest { name, .. }
+            | SceneError::UnknownView { name, .. }
+            | SceneError::UnknownEngine { name } => {
+                ErrorCode::new("unknown_name").text("name", name).text("problem", whole)
+            }
+            SceneError::BadRenderOption { option, range } => {
+                ErrorCode::new("bad_option").text("option", option).text("range", range)
+            }
         }
     }
 }

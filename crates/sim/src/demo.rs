@@ -31,6 +31,11 @@ const FILES: [(&str, &[u8]); 17] = trajeto_app::embedded![
     "examples/cells/thesis/PAINEL_2.DEF",
 ];
 
+/// The demo's files, each with its path from the repository's root.
+pub fn demo_files() -> &'static [(&'static str, &'static [u8])] {
+    &FILES
+}
+
 /// The demo's files laid over `below`, under `root` (where `below` reads relative paths
 /// from: `.` for the current directory, or a bounded disk's root).
 pub fn demo_source(below: Arc<dyn Source>, root: &Path) -> Memory {

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use trajeto_app::AppError;
-use trajeto_io::{ErrorKind, FileError};
+use trajeto_io::{ErrorCode, ErrorKind, FileError};
 use trajeto_kin::KinError;
 use trajeto_plan::PlanError;
 
@@ -52,6 +52,27 @@ impl SimError {
             SimError::NoSuchPoint { .. } => ErrorKind::NotFound,
             SimError::ChangedOnDisk { .. } => ErrorKind::Conflict,
             _ => ErrorKind::BadInput,
+        }
+    }
+
+    /// Its id and params (joints 1-based, as the message says them).
+    pub fn code(&self) -> ErrorCode {
+        match self {
+            SimError::App(e) => e.code(),
+            SimError::NoSuchPoint { number, len } => {
+                ErrorCode::new("no_point").count("number", *number).count("len", *len)
+            }
+            SimError::Unreachable { source } => ErrorCode::new("out_of_reach").text("problem", source),
+            SimError::BeyondLimit { joint, value_deg, min_deg, max_deg } => {
+                ErrorCode::beyond_limit(*joint, *value_deg, *min_deg, *max_deg)
+            }
+            SimError::BadValue { what, value, range } => {
+                ErrorCode::new("bad_value").text("field", what).number("value", *value).text("range", range)
+            }
+            SimError::NothingToUndo => ErrorCode::new("nothing_to_undo"),
+            SimError::NothingToRedo => ErrorCode::new("nothing_to_redo"),
+            SimError::ChangedOnDisk { path } => ErrorCode::new("changed_on_disk").path("path", path),
+            SimError::NoPath => ErrorCode::new("no_path"),
         }
     }
 }
