@@ -116,9 +116,14 @@ export const scenarios = {
     assert.equal(await page.locator('#plots').isVisible(), false, 'no plot of the previous plan');
     assert.equal(await page.locator('#report tbody tr').count(), 0, 'no report of the previous plan');
     assert.equal(await page.locator('#message').getAttribute('class'), 'error');
-    // A new task shows no plan of the last one either.
+    // Told to go on through what it cannot reach, the plan ends, and says what it missed.
     await page.locator('#parameters [data-key="divisions"]').fill('30');
+    await page.locator('#parameters [data-key="unreachable"]').selectOption('continue');
     await plan(page);
+    assert.match(await testid(page, 'plan-outcome'), /^The arm could not reach \d+ intermediate poses of segment 2; with unreachable = continue/);
+    assert.match(await testid(page, 'status'), /^planned tarefa\.toml to the end: \d+ points, \d+ poses of them out of reach$/);
+    assert.ok(!green(await page.locator('#message').evaluate((e) => getComputedStyle(e).color)), 'not green');
+    // A new task shows no plan of the last one either.
     await page.click('#new');
     assert.equal(await testid(page, 'status'), 'task not planned');
     assert.equal(await page.locator('#plots').isVisible(), false, 'no plot of the last task');

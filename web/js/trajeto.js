@@ -291,9 +291,11 @@ function drawPlots() {
 function showPlan(path, result, refused = false) {
   const report = result?.report;
   planned = report ? { path, points: result.points, failure: report.failure || null } : null;
+  // With `unreachable = "continue"` a plan runs to its end through poses it could not reach.
+  const missed = (report?.segments || []).filter((s) => s.unreached_targets > 0);
   const status = $('status');
-  status.classList.toggle('fail', Boolean(refused || report?.failure));
-  $('outcome').hidden = !report?.failure;
+  status.classList.toggle('fail', Boolean(refused || report?.failure || missed.length));
+  $('outcome').hidden = !(report?.failure || missed.length);
   $('report').replaceChildren(...(report ? [reportTable(report)] : []));
   if (!report) {
     $('plan-summary').textContent = '';
@@ -307,6 +309,14 @@ function showPlan(path, result, refused = false) {
       const sentence = failureText(report.failure, points);
       $('outcome').textContent = sentence;
       status.textContent = t('trajeto.status.incomplete', { path, points, segment: report.failure.segment });
+      say(sentence, true);
+    } else if (missed.length) {
+      const poses = missed.reduce((sum, s) => sum + s.unreached_targets, 0);
+      const list = missed.map((s) => s.index).join(', ');
+      const where = t(missed.length > 1 ? 'trajeto.in_segments' : 'trajeto.in_segment', { list });
+      const sentence = t('trajeto.passed_unreached', { poses, where });
+      $('outcome').textContent = sentence;
+      status.textContent = t('trajeto.status.unreached', { path, points, poses });
       say(sentence, true);
     } else {
       status.textContent = t('trajeto.status.complete', { path, points });

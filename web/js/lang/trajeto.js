@@ -47,6 +47,16 @@ export default {
     en: 'not planned to the end: {path} stops at segment {segment} after {points} points',
     pt: 'não planejada até o fim: {path} para no segmento {segment} após {points} pontos',
   },
+  'trajeto.status.unreached': {
+    en: 'planned {path} to the end: {points} points, {poses} poses of them out of reach',
+    pt: 'planejada {path} até o fim: {points} pontos, {poses} poses deles fora de alcance',
+  },
+  'trajeto.passed_unreached': {
+    en: 'The arm could not reach {poses} intermediate poses {where}; with unreachable = continue it passed them at its best attempt: see “reached” and the deviation in the report.',
+    pt: 'O braço não alcançou {poses} poses intermediárias {where}; com inalcançável = continuar ele passou por elas na melhor tentativa: veja “alcançado” e o desvio no relatório.',
+  },
+  'trajeto.in_segment': { en: 'of segment {list}', pt: 'do segmento {list}' },
+  'trajeto.in_segments': { en: 'of segments {list}', pt: 'dos segmentos {list}' },
   'trajeto.status.failed': { en: 'task not planned (the message above says why)', pt: 'tarefa não planejada (a mensagem acima diz por quê)' },
   'trajeto.failure': {
     en: 'Segment {segment} could not be planned: {cause} The trajectory stops {remaining_mm} mm short of that segment’s target, after {points} points.',
