@@ -55,25 +55,34 @@ function geometryOf(shape) {
 /// shaders (32 mat4 and 32 vec3 fit WebGL 2's least vertex uniform space with three's own).
 const BATCH = 32;
 
-/// `base` (a three material) with its vertices placed by their part's pose, and for solids
-/// coloured by their part's colour: attribute `part` indexes the uniform arrays.
-function perPart(base, uniforms) {
+// The solids' light, worked out per vertex (a software renderer spends most of a frame
+// shading pixels, and per-pixel lighting of flat faces looks the same): a sky light from +Y
+// (white above, grey below) and a sun from (1500, −2000, 3000), as three's hemisphere light
+// (1.6) and directional light (1.4) over a Lambert surface had it.
+const LIGHT = `
+  vec3 worldNormal = normalize(mat3(partPoses[int(part)]) * normal);
+  vec3 light = 0.509 * mix(vec3(0.162), vec3(1.0), 0.5 * worldNormal.y + 0.5)
+    + 0.446 * max(dot(worldNormal, normalize(vec3(1500.0, -2000.0, 3000.0))), 0.0);
+  vColor = vec4(partColours[int(part)] * light, 1.0);`;
+
+/// A material whose vertices are placed by their part's pose (attribute `part` indexes the
+/// uniform arrays): the solids', lit and coloured by part, or the edges'.
+function perPart(uniforms) {
   const solid = 'partColours' in uniforms;
-  base.onBeforeCompile = (shader) => {
+  const material = solid
+    ? new THREE.MeshBasicMaterial({ vertexColors: true })
+    : new THREE.LineBasicMaterial({ color: 0x202020, transparent: true, opacity: 0.45 });
+  material.onBeforeCompile = (shader) => {
     Object.assign(shader.uniforms, uniforms);
     const declarations = `attribute float part;\nuniform mat4 partPoses[${BATCH}];\n${solid ? `uniform vec3 partColours[${BATCH}];\n` : ''}`;
     let text = shader.vertexShader
       .replace('#include <common>', `#include <common>\n${declarations}`)
       .replace('#include <begin_vertex>', '#include <begin_vertex>\ntransformed = (partPoses[int(part)] * vec4(transformed, 1.0)).xyz;');
-    if (solid) {
-      text = text
-        .replace('#include <beginnormal_vertex>', '#include <beginnormal_vertex>\nobjectNormal = mat3(partPoses[int(part)]) * objectNormal;')
-        .replace('#include <color_vertex>', 'vColor = vec4(partColours[int(part)], 1.0);');
-    }
+    if (solid) text = text.replace('#include <color_vertex>', LIGHT);
     shader.vertexShader = text;
   };
-  base.customProgramCacheKey = () => (solid ? 'parts-solid' : 'parts-edges');
-  return base;
+  material.customProgramCacheKey = () => (solid ? 'parts-solid' : 'parts-edges');
+  return material;
 }
 
 /// `geometries` as one, each vertex tagged with the index of the geometry it came from.
@@ -112,11 +121,11 @@ class PartBatch {
     this.boxes = geometries.map((g) => (g.computeBoundingBox(), g.boundingBox));
     const solids = new THREE.Mesh(
       merged(geometries, true),
-      perPart(new THREE.MeshLambertMaterial({ vertexColors: true }), { partPoses: this.poses, partColours: this.colours }),
+      perPart({ partPoses: this.poses, partColours: this.colours }),
     );
     const edges = new THREE.LineSegments(
       merged(geometries.map((g) => new THREE.EdgesGeometry(g, 30)), false),
-      perPart(new THREE.LineBasicMaterial({ color: 0x202020, transparent: true, opacity: 0.45 }), { partPoses: this.poses }),
+      perPart({ partPoses: this.poses }),
     );
     // The shaders move the vertices: three's bounds of the geometry say nothing of where they are.
     solids.frustumCulled = edges.frustumCulled = false;
@@ -264,10 +273,6 @@ export class Viewer {
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
     this.renderer.setClearColor(0xf4f4f0);
     this.scene = new THREE.Scene();
-    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x707070, 1.6));
-    const sun = new THREE.DirectionalLight(0xffffff, 1.4);
-    sun.position.set(1500, -2000, 3000);
-    this.scene.add(sun);
     const grid = new THREE.GridHelper(4000, 20, 0xb0b0a8, 0xd8d8d0);
     grid.rotateX(Math.PI / 2);
     this.scene.add(grid);
@@ -302,6 +307,19 @@ export class Viewer {
     new ResizeObserver(() => this.resize()).observe(container);
     this.setLayout(1);
     this.reset();
+    this.warmUp();
+  }
+
+  /// Has the shaders of what the views draw compiled while the page waits for its scene (a
+  /// software renderer takes a good part of the first frame to compile them otherwise). The
+  /// stand-ins are kept: the compiled programs live as long as a material uses them.
+  warmUp() {
+    const line = new THREE.BufferGeometry().setFromPoints([new THREE.Vector3(), new THREE.Vector3(1, 0, 0)]);
+    line.setAttribute('color', new THREE.Float32BufferAttribute([0, 0, 0, 1, 1, 1], 3));
+    this.standIns = new THREE.Group();
+    this.standIns.add(new Parts([{ shape: { box: { x_mm: 1, y_mm: 1, z_mm: 1 } } }], () => 0).group);
+    this.standIns.add(new THREE.Line(line, new THREE.LineBasicMaterial({ vertexColors: true })));
+    this.renderer.compileAsync(this.standIns, this.views['3d'].camera, this.scene);
   }
 
   /// The parts: the robot's body and the tool (posed by `setPoses`), and the cell's static
