@@ -384,6 +384,13 @@ attempt(async () => {
   fillDatalist($('ref-files'), files, ['trajectory']);
 });
 
+// The plots are drawn at their size: again when it changes (the window resized).
+let redraw = 0;
+new ResizeObserver(() => {
+  cancelAnimationFrame(redraw);
+  redraw = requestAnimationFrame(() => planned && latest && drawPlots());
+}).observe($('plots'));
+
 render();
 drawPlots();
 if (open) load(open);
