@@ -8,7 +8,7 @@ use axum::response::{IntoResponse, Response};
 use serde::Serialize;
 use trajeto_app::AppError;
 use trajeto_control::ControlError;
-use trajeto_io::{ErrorKind, FileError, message_chain};
+use trajeto_io::{ErrorCode, ErrorKind, FileError, Param, message_chain};
 use trajeto_plan::PlanError;
 use trajeto_scene::SceneError;
 use trajeto_sim::SimError;
@@ -44,18 +44,61 @@ pub enum ConsoleError {
     )]
     NoSupervisor,
 
-    /// The master-arm panel on a device that is not the virtual rig, or a rig that did not
-    /// answer.
-    #[error("the master-arm panel: {problem}")]
-    MasterPanel { problem: &'static str },
+    /// The master-arm panel's device did not answer.
+    #[error("the master-arm panel: the device did not answer")]
+    MasterNoAnswer,
+
+    /// The master-arm panel on a device that is not the virtual rig.
+    #[error("the master-arm panel: the device is not the virtual rig: move the real master by hand")]
+    MasterNotRig,
 
     /// A body that is not the JSON the endpoint takes (serde's message: what and where).
-    #[error("bad request: {message}")]
-    BadJson { message: String },
+    #[error("bad request: {detail}")]
+    BadJson { detail: String },
 
-    /// A request that is well formed but makes no sense here.
-    #[error("{message}")]
-    BadRequest { message: String },
+    /// A number from the page out of its documented range (refused, never clamped).
+    #[error("{field} is {value}; it must be {range}")]
+    BadValue { field: &'static str, value: f64, range: &'static str },
+
+    /// A file named with another extension than the one its kind has.
+    #[error("{path}: this file must be a .{extension}")]
+    WrongExtension { path: String, extension: &'static str },
+
+    /// A request that names no file where it needs one.
+    #[error("no file named")]
+    NoFileNamed,
+
+    /// A file given to open at start of a kind the console does not open.
+    #[error("{path}: the console opens trajectories (.ref), tasks and cells (.toml) and definitions (.def)")]
+    CannotOpen { path: String },
+
+    /// A task from the page that is not a task's tables.
+    #[error("not a task: {problem}")]
+    NotATask { problem: String },
+
+    /// A plan or a check that stopped (cancelled, or at a limit) before its end.
+    #[error("the {job} stopped after {points} points: {reason}")]
+    JobStopped { job: &'static str, points: usize, reason: String },
+
+    /// A scene with more primitives than a scene may hold.
+    #[error("a scene has at most {limit} primitives")]
+    TooManyParts { limit: usize },
+
+    /// An operator's name too long, or with control characters.
+    #[error("an operator's name has at most {max} printable characters")]
+    BadName { max: usize },
+
+    /// A calibration step without a calibration started.
+    #[error("start the calibration first")]
+    NoWizard,
+
+    /// A write to a built-in demo file that is not on disk: read-only, save it as another name.
+    #[error("{path} is a built-in file (read-only): save it under another name")]
+    BuiltIn { path: String },
+
+    /// A save over an existing file, not asked to overwrite it.
+    #[error("{path} exists: save again to overwrite it, or choose another name")]
+    Exists { path: String },
 
     /// A session id the server does not hold (never made, or expired).
     #[error("no such session: it may have expired after being left idle; reload the page")]
@@ -108,21 +151,75 @@ impl ConsoleError {
             ConsoleError::Scene(e) => e.kind(),
             ConsoleError::Control(e) => e.kind(),
             ConsoleError::BadJson { .. }
-            | ConsoleError::BadRequest { .. }
+            | ConsoleError::BadValue { .. }
+            | ConsoleError::WrongExtension { .. }
+            | ConsoleError::NoFileNamed
+            | ConsoleError::CannotOpen { .. }
+            | ConsoleError::NotATask { .. }
+            | ConsoleError::JobStopped { .. }
+            | ConsoleError::TooManyParts { .. }
+            | ConsoleError::NoWizard
+            | ConsoleError::BadName { .. }
             | ConsoleError::BadPrimitive { .. }
             | ConsoleError::TokenFile { .. } => ErrorKind::BadInput,
             ConsoleError::NoSession | ConsoleError::NoPage { .. } | ConsoleError::NoSupervisor => ErrorKind::NotFound,
-            ConsoleError::MasterPanel { .. } => ErrorKind::Conflict,
-            ConsoleError::CrossOrigin => ErrorKind::Refused,
-            ConsoleError::TooManySessions { .. } | ConsoleError::Busy => ErrorKind::Conflict,
+            ConsoleError::MasterNoAnswer | ConsoleError::MasterNotRig => ErrorKind::Conflict,
+            ConsoleError::CrossOrigin | ConsoleError::BuiltIn { .. } => ErrorKind::Refused,
+            ConsoleError::TooManySessions { .. } | ConsoleError::Busy | ConsoleError::Exists { .. } => {
+                ErrorKind::Conflict
+            }
             ConsoleError::TimedOut { .. } | ConsoleError::Io { .. } | ConsoleError::Internal { .. } => {
                 ErrorKind::Internal
             }
         }
     }
 
-    pub fn bad_request(message: impl Into<String>) -> Self {
-        ConsoleError::BadRequest { message: message.into() }
+    /// Its id and params (README, "Console errors"), those of the libraries' errors included.
+    pub fn code(&self) -> ErrorCode {
+        let code = ErrorCode::new;
+        match self {
+            ConsoleError::Sim(e) => e.code(),
+            ConsoleError::App(e) => e.code(),
+            ConsoleError::File(e) => e.code(),
+            ConsoleError::Plan(e) => e.code(),
+            ConsoleError::Scene(e) => e.code(),
+            ConsoleError::Control(e) => e.code(),
+            ConsoleError::NoSupervisor => code("no_supervisor"),
+            ConsoleError::MasterNoAnswer => code("master_no_answer"),
+            ConsoleError::MasterNotRig => code("master_not_rig"),
+            ConsoleError::BadJson { detail } => code("bad_json").text("detail", detail),
+            ConsoleError::BadValue { field, value, range } => {
+                code("bad_value").text("field", field).number("value", *value).text("range", range)
+            }
+            ConsoleError::WrongExtension { path, extension } => {
+                code("wrong_extension").text("path", path).text("extension", extension)
+            }
+            ConsoleError::NoFileNamed => code("no_file_named"),
+            ConsoleError::CannotOpen { path } => code("cannot_open").text("path", path),
+            ConsoleError::NotATask { problem } => code("not_a_task").text("problem", problem),
+            ConsoleError::JobStopped { job, points, reason } => {
+                code("job_stopped").text("job", job).count("points", *points).text("reason", reason)
+            }
+            ConsoleError::TooManyParts { limit } => code("too_many_parts").count("limit", *limit),
+            ConsoleError::NoWizard => code("no_wizard"),
+            ConsoleError::BadName { max } => code("bad_name").count("max", *max),
+            ConsoleError::BuiltIn { path } => code("built_in").text("path", path),
+            ConsoleError::Exists { path } => code("exists").text("path", path),
+            ConsoleError::NoSession => code("no_session"),
+            ConsoleError::TooManySessions { max } => code("too_many_sessions").count("max", *max),
+            ConsoleError::BadPrimitive { part, field, value, range } => code("bad_primitive")
+                .text("part", part)
+                .text("field", field)
+                .number("value", *value)
+                .text("range", range),
+            ConsoleError::NoPage { path } => code("no_page").text("path", path),
+            ConsoleError::CrossOrigin => code("cross_origin"),
+            ConsoleError::Busy => code("busy"),
+            ConsoleError::TimedOut { limit_s } => code("timed_out").number("limit_s", *limit_s as f64),
+            ConsoleError::TokenFile { path, problem } => code("token_file").path("path", path).text("problem", problem),
+            ConsoleError::Io { what, .. } => code("cannot_serve").text("what", what),
+            ConsoleError::Internal { what } => code("internal").text("what", what),
+        }
     }
 }
 
@@ -140,44 +237,68 @@ pub fn status_of(kind: ErrorKind) -> StatusCode {
 /// The JSON body of every error answer.
 #[derive(Debug, Serialize)]
 struct ErrorBody<'a> {
-    /// `bad input`, `not found`, `refused`, `conflict`, `internal` or `unauthorized`.
+    /// The error's id (README, "Console errors"): pages word the error by it.
     kind: &'a str,
+    /// `bad input`, `not found`, `refused`, `conflict`, `internal` or `unauthorized`.
+    category: &'a str,
     /// The error and its causes on one line, paths relative to the root.
     message: &'a str,
+    /// The values the message is made of, by name.
+    params: &'a serde_json::Map<String, serde_json::Value>,
 }
 
-/// An error ready to answer with: its message has the root taken out of its paths.
+/// An error ready to answer with: its message and params have the root taken out of their
+/// paths.
 #[derive(Debug, Clone)]
 pub struct ApiError {
     status: StatusCode,
-    kind: &'static str,
+    category: &'static str,
+    id: &'static str,
     message: String,
+    params: serde_json::Map<String, serde_json::Value>,
 }
 
 impl ApiError {
     /// `error` as the page sees it; `root` (the console's root, with its separator) is taken
-    /// out of the paths in the message, which then read as the page names files.
+    /// out of the paths in the message and the params, which then read as the page names files.
     pub fn new(error: &ConsoleError, root: &str) -> Self {
         let message = message_chain(error).replace(root, "");
         let short: String = message.chars().take(MESSAGE_CHARS).collect();
         let message = if short.len() < message.len() { format!("{short}…") } else { short };
         let kind = error.kind();
-        Self { status: status_of(kind), kind: kind.name(), message }
+        let code = error.code();
+        let params = code
+            .params
+            .into_iter()
+            .map(|(name, param)| {
+                let value = match param {
+                    Param::Text(text) => serde_json::Value::from(text.replace(root, "")),
+                    Param::Number(n) if n.is_finite() => serde_json::Value::from(n),
+                    // JSON has no NaN nor infinity: the value as the message writes it.
+                    Param::Number(n) => serde_json::Value::from(n.to_string()),
+                    Param::Count(n) => serde_json::Value::from(n),
+                };
+                (name.to_string(), value)
+            })
+            .collect();
+        Self { status: status_of(kind), category: kind.name(), id: code.id, message, params }
     }
 
     /// A request without the console's token.
     pub fn unauthorized() -> Self {
         Self {
             status: StatusCode::UNAUTHORIZED,
-            kind: "unauthorized",
+            category: "unauthorized",
+            id: "unauthorized",
             message: "this console needs its token: open the address it printed at start".into(),
+            params: serde_json::Map::new(),
         }
     }
 }
 
 impl IntoResponse for ApiError {
     fn into_response(self) -> Response {
-        let body = ErrorBody { kind: self.kind, message: &self.message };
+        let body = ErrorBody { kind: self.id, category: self.category, message: &self.message, params: &self.params };
         (self.status, axum::Json(body)).into_response()
     }
 }

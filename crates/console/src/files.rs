@@ -38,6 +38,13 @@ pub struct Listed {
     /// Relative to the root, with `/`.
     pub path: String,
     pub kind: FileKind,
+    /// Read from the program (the disk has no such file): read-only.
+    pub built_in: bool,
+}
+
+/// A relative path as the page shows it: with `/`.
+fn shown(relative: &Path) -> String {
+    relative.components().map(|c| c.as_os_str().to_string_lossy()).collect::<Vec<_>>().join("/")
 }
 
 /// The kind of `path`, by its extension and, for TOML, its tables.
@@ -64,8 +71,9 @@ pub fn kind_of(source: &dyn Source, path: &Path) -> FileKind {
 }
 
 /// The trajectories, tasks, cells and definitions under `root` (hidden directories,
-/// `target` and `node_modules` left out; symbolic links not followed), sorted.
-pub fn list(source: &dyn Source, root: &Path) -> Vec<Listed> {
+/// `target` and `node_modules` left out; symbolic links not followed) and `built_in` (files
+/// the program has and the disk does not), sorted.
+pub fn list(source: &dyn Source, root: &Path, built_in: &[PathBuf]) -> Vec<Listed> {
     let mut found = Vec::new();
     let mut pending: Vec<(PathBuf, usize)> = vec![(root.to_path_buf(), 0)];
     while let Some((dir, depth)) = pending.pop() {
@@ -86,10 +94,14 @@ pub fn list(source: &dyn Source, root: &Path) -> Vec<Listed> {
                 if kind != FileKind::Other
                     && let Ok(relative) = path.strip_prefix(root)
                 {
-                    let shown = relative.components().map(|c| c.as_os_str().to_string_lossy()).collect::<Vec<_>>();
-                    found.push(Listed { path: shown.join("/"), kind });
+                    found.push(Listed { path: shown(relative), kind, built_in: false });
                 }
             }
+        }
+    }
+    for path in built_in {
+        if let Ok(relative) = path.strip_prefix(root) {
+            found.push(Listed { path: shown(relative), kind: kind_of(source, path), built_in: true });
         }
     }
     found.sort_by(|a, b| a.path.cmp(&b.path));

@@ -124,6 +124,7 @@ fn router(app: App) -> Router {
         .route("/api/cmk/operators", post(api::cmk::join))
         .route("/api/cmk/command", post(api::cmk::command))
         .route("/api/cmk/state", get(api::cmk::state))
+        .route("/api/cmk/events", get(api::cmk::events))
         .route("/api/cmk/ws", get(api::cmk::socket))
         .fallback(web::serve)
         .layer(middleware::from_fn_with_state(app.clone(), auth::require_token))

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use serde::Serialize;
 use trajeto_app::{AppError, Given, Project};
-use trajeto_io::{Disk, Source};
+use trajeto_io::{Disk, Layered, Memory, Source};
 use trajeto_plan::trajectory::{Header, Trajectory};
 use trajeto_sim::Session;
 
@@ -15,6 +15,20 @@ use crate::config::Config;
 use crate::error::{ApiError, ConsoleError};
 use crate::files::{FileKind, kind_of};
 use crate::tabs::{Tab, Tabs};
+
+/// The files built into the program, each with its path from the root: the demo's and the
+/// Kraft cell's.
+fn built_in_files() -> Vec<(&'static str, &'static [u8])> {
+    [trajeto_sim::demo::demo_files(), trajeto_app::kraft_cell_files()].concat()
+}
+
+/// `path` if it has `extension` (any case), or refused.
+pub fn with_extension(app: &Files, path: PathBuf, extension: &'static str) -> Result<PathBuf, ConsoleError> {
+    match path.extension().is_some_and(|e| e.eq_ignore_ascii_case(extension)) {
+        true => Ok(path),
+        false => Err(ConsoleError::WrongExtension { path: app.shown(&path), extension }),
+    }
+}
 
 /// A file opened at start, for the home page to offer.
 #[derive(Debug, Clone, Serialize)]
@@ -33,7 +47,9 @@ pub struct Files {
     /// The root and a separator, as it appears at the start of absolute paths in messages.
     root_prefix: String,
     disk: Disk,
-    /// The bounded disk, for the libraries.
+    /// The built-in demo's and Kraft cell's files, under the root.
+    built_in: Memory,
+    /// The bounded disk, and the built-in files where it has none: what the libraries read.
     source: Arc<dyn Source>,
 }
 
@@ -69,9 +85,10 @@ impl Shared {
         let disk = Disk::within(&config.root)?;
         let root = disk.root().map(Path::to_path_buf).unwrap_or_default();
         let root_prefix = format!("{}{}", root.display(), std::path::MAIN_SEPARATOR);
-        let source: Arc<dyn Source> = Arc::new(disk.clone());
+        let built_in = trajeto_app::lay_over(Arc::new(Memory::new()), &root, &built_in_files());
+        let source: Arc<dyn Source> = Arc::new(Layered::new(Arc::new(disk.clone()), Arc::new(built_in.clone())));
         let tabs = Tabs::new(config.limits.max_sessions, config.limits.session_idle);
-        let files = Files { config, root, root_prefix, disk, source };
+        let files = Files { config, root, root_prefix, disk, built_in, source };
         let mut opened = Vec::new();
         let mut first_trajectory = None;
         for file in &files.config.open {
@@ -85,10 +102,7 @@ impl Shared {
                 FileKind::Task => drop(trajeto_plan::Task::load_from(files.source.as_ref(), &path)?),
                 FileKind::Cell | FileKind::Definition => drop(Project::open_scene(files.source.as_ref(), &path)?),
                 FileKind::Trace | FileKind::Other => {
-                    return Err(ConsoleError::bad_request(format!(
-                        "{}: the console opens trajectories (.ref), tasks and cells (.toml) and definitions (.def)",
-                        path.display()
-                    )));
+                    return Err(ConsoleError::CannotOpen { path: path.display().to_string() });
                 }
             }
             opened.push(Opened { path: files.shown(&path), kind });
@@ -188,7 +202,7 @@ impl Files {
     /// refused.
     pub fn resolve_path(&self, path: &Path) -> Result<PathBuf, ConsoleError> {
         if path.as_os_str().is_empty() {
-            return Err(ConsoleError::bad_request("no file named"));
+            return Err(ConsoleError::NoFileNamed);
         }
         Ok(self.disk.confine(path)?)
     }
@@ -196,6 +210,26 @@ impl Files {
     /// A path from the page.
     pub fn resolve(&self, path: &str) -> Result<PathBuf, ConsoleError> {
         self.resolve_path(Path::new(path.trim()))
+    }
+
+    /// The built-in files (the demo's, the Kraft cell's) that are not on disk, relative to the
+    /// root: read from the program, written nowhere.
+    pub fn built_in(&self) -> Vec<PathBuf> {
+        built_in_files().iter().map(|(path, _)| self.root.join(path)).filter(|p| !self.disk.is_file(p)).collect()
+    }
+
+    /// `path` (resolved) if a file may be written there: not a built-in file the disk does not
+    /// have (that one is read-only; "save as" writes under another name).
+    pub fn writable(&self, path: PathBuf) -> Result<PathBuf, ConsoleError> {
+        match self.built_in.is_file(&path) && !self.disk.is_file(&path) {
+            true => Err(ConsoleError::BuiltIn { path: self.shown(&path) }),
+            false => Ok(path),
+        }
+    }
+
+    /// A path from the page to write a `.extension` file to: inside the root, not built in.
+    pub fn output(&self, path: &str, extension: &'static str) -> Result<PathBuf, ConsoleError> {
+        self.writable(with_extension(self, self.resolve(path)?, extension)?)
     }
 
     /// A path as the page shows it: relative to the root.

@@ -214,7 +214,8 @@ impl Tab {
     /// when at the last), stepping at most 60 times a second.
     pub fn play(self: &Arc<Self>, shared: &Arc<Shared>, speed_pps: f64) -> Result<(), ConsoleError> {
         if !(speed_pps.is_finite() && speed_pps > 0.0 && speed_pps <= MAX_SPEED_PPS) {
-            return Err(ConsoleError::bad_request("the playback speed must be above 0 and at most 100000 points/s"));
+            let range = "above 0 and at most 100000 points/s";
+            return Err(ConsoleError::BadValue { field: "the playback speed", value: speed_pps, range });
         }
         self.stop_playback();
         {

@@ -208,29 +208,46 @@ fn bad_input_is_answered_4xx_with_a_message_and_never_file_contents() {
     let address = serve(&inside);
     let id = new_session(address);
     let cases = [
-        (format!("/api/s/{id}/command"), "{not json".to_string(), 400),
-        (format!("/api/s/{id}/command"), json!({"op": "fly"}).to_string(), 400),
-        (format!("/api/s/{id}/command"), json!({"op": "goto", "number": "two"}).to_string(), 400),
-        (format!("/api/s/{id}/command"), json!({"op": "goto", "number": 99999}).to_string(), 404),
-        (format!("/api/s/{id}/command"), json!({"op": "jog", "direction": 1.0, "extra": [1]}).to_string(), 200),
-        (format!("/api/s/{id}/command"), json!({"op": "open", "path": "garbage.ref"}).to_string(), 400),
-        (format!("/api/s/{id}/command"), json!({"op": "open", "path": "missing.ref"}).to_string(), 404),
-        (format!("/api/s/{id}/command"), json!({"op": "play", "speed_pps": -3}).to_string(), 400),
-        (format!("/api/s/{id}/command"), json!({"op": "set_value", "value": 1e300}).to_string(), 400),
-        ("/api/task/load".to_string(), json!({"path": "broken.toml"}).to_string(), 400),
-        ("/api/s/nosuchsession/command".to_string(), json!({"op": "next"}).to_string(), 404),
-        ("/api/sessions".to_string(), "x".repeat(100 << 10), 400),
+        (format!("/api/s/{id}/command"), "{not json".to_string(), 400, "bad_json"),
+        (format!("/api/s/{id}/command"), json!({"op": "fly"}).to_string(), 400, "bad_json"),
+        (format!("/api/s/{id}/command"), json!({"op": "goto", "number": "two"}).to_string(), 400, "bad_json"),
+        (format!("/api/s/{id}/command"), json!({"op": "goto", "number": 99999}).to_string(), 404, "no_point"),
+        (format!("/api/s/{id}/command"), json!({"op": "jog", "direction": 1.0, "extra": [1]}).to_string(), 200, ""),
+        (format!("/api/s/{id}/command"), json!({"op": "open", "path": "garbage.ref"}).to_string(), 400, "bad_file"),
+        (format!("/api/s/{id}/command"), json!({"op": "open", "path": "missing.ref"}).to_string(), 404, "no_file"),
+        (format!("/api/s/{id}/command"), json!({"op": "play", "speed_pps": -3}).to_string(), 400, "bad_value"),
+        (format!("/api/s/{id}/command"), json!({"op": "set_value", "value": 1e300}).to_string(), 400, "beyond_limit"),
+        (format!("/api/s/{id}/command"), json!({"op": "save", "path": "a.txt"}).to_string(), 400, "wrong_extension"),
+        ("/api/task/load".to_string(), json!({"path": "broken.toml"}).to_string(), 400, "bad_file"),
+        ("/api/task/load".to_string(), json!({"path": "../x.toml"}).to_string(), 403, "outside_root"),
+        ("/api/s/nosuchsession/command".to_string(), json!({"op": "next"}).to_string(), 404, "no_session"),
+        ("/api/sessions".to_string(), "x".repeat(100 << 10), 400, "bad_json"),
     ];
-    for (path, body, status) in &cases {
+    for (path, body, status, kind) in &cases {
         let answer = post(address, path, body);
         assert_eq!(answer.status, *status, "{path} {}: {}", &body[..body.len().min(80)], answer.body);
         if *status != 200 {
-            let message = answer.json()["message"].as_str().unwrap().to_string();
+            let error = answer.json();
+            assert_eq!(error["kind"], *kind, "{path}: {}", answer.body);
+            assert!(error["params"].is_object() && error["category"].is_string(), "{}", answer.body);
+            let message = error["message"].as_str().unwrap().to_string();
             assert!(!message.is_empty());
             assert!(!message.contains("SECRET"), "{message}");
         }
     }
+    let missing = post(address, "/api/task/load", &json!({"path": "sub/missing.toml"}).to_string()).json();
+    assert_eq!(missing["category"], "not found");
+    assert_eq!(missing["params"], json!({ "path": "sub/missing.toml" }), "the root is taken out of the params too");
+    let unauthorized = request(address, "GET", "/api/info", "", None).json();
+    assert_eq!(
+        (unauthorized["kind"].as_str(), unauthorized["category"].as_str()),
+        (Some("unauthorized"), Some("unauthorized"))
+    );
     let broken = post(address, "/api/task/load", &json!({"path": "broken.toml"}).to_string());
+    assert_eq!(
+        (broken.json()["params"]["path"].as_str(), broken.json()["params"]["line"].as_u64()),
+        (Some("broken.toml"), Some(3))
+    );
     let message = broken.json()["message"].as_str().unwrap().to_string();
     assert!(
         message.starts_with("broken.toml:3"),
@@ -362,4 +379,91 @@ fn a_cell_saved_back_unchanged_rewrites_its_def_files_as_they_were() {
     assert_eq!(saved.status, 200, "{}", saved.body);
     assert!(saved.json()["files"].as_array().unwrap().iter().any(|f| f == "cells/thesis/PAINEL31.DEF"));
     assert!(before == listing(&inside), "the same files, byte for byte");
+}
+
+/// The kinds of the files the home page lists, by path.
+fn listed(address: SocketAddr) -> Vec<Value> {
+    let answer = get(address, "/api/files");
+    assert_eq!(answer.status, 200, "{}", answer.body);
+    answer.json().as_array().unwrap().clone()
+}
+
+#[test]
+fn issue_16_the_built_in_demo_opens_on_every_page_and_is_read_only() {
+    let dir = root();
+    let inside = dir.path().join("root");
+    let address = serve(&inside);
+    // Listed, and marked built in: the root has none of them.
+    let files = listed(address);
+    let cell =
+        files.iter().find(|f| f["path"] == "examples/cells/simulation3.toml").expect("the demo's cell is listed");
+    assert_eq!((cell["kind"].as_str(), cell["built_in"].as_bool()), (Some("cell"), Some(true)));
+    let task = files.iter().find(|f| f["path"] == "examples/chapter8/pin_insertion.toml").expect("the demo's task");
+    assert_eq!(task["kind"], "task");
+    assert!(files.iter().any(|f| f["path"] == "examples/cells/kraft.toml" && f["built_in"] == true), "the Kraft cell");
+    // Obstáculo opens the cell Sistema names, Trajeto the task.
+    let info = get(address, "/api/info").json();
+    assert_eq!(info["cell"], "examples/cells/simulation3.toml");
+    let opened = post(address, "/api/scene/open", r#"{"path":"examples/cells/simulation3.toml"}"#);
+    assert_eq!(opened.status, 200, "{}", opened.body);
+    let scene = opened.json();
+    assert_eq!(scene["path"], "examples/cells/simulation3.toml");
+    assert!(scene["scene"]["statics"].as_array().unwrap().len() > 3, "the panels and the pin are drawn");
+    let loaded = post(address, "/api/task/load", r#"{"path":"examples/chapter8/pin_insertion.toml"}"#);
+    assert_eq!(loaded.status, 200, "{}", loaded.body);
+    let kraft = post(address, "/api/scene/open", r#"{"path":"examples/cells/kraft.toml"}"#);
+    assert_eq!(kraft.status, 200, "{}", kraft.body);
+
+    // Written nowhere: every save to a built-in path is refused, and nothing lands on disk.
+    let task_body = json!({ "path": "examples/chapter8/pin_insertion.toml", "task": loaded.json()["task"] });
+    let cell_body = json!({ "path": "examples/cells/simulation3.toml", "cell": scene["cell"] });
+    for (route, body) in [("/api/task/save", &task_body), ("/api/scene/save", &cell_body)] {
+        let answer = post(address, route, &body.to_string());
+        assert_eq!(
+            (answer.status, answer.json()["kind"].as_str()),
+            (403, Some("built_in")),
+            "{route}: {}",
+            answer.body
+        );
+        assert!(answer.json()["params"]["path"].as_str().unwrap().starts_with("examples/"), "{}", answer.body);
+    }
+    assert!(!inside.join("examples").exists(), "nothing written under the root");
+    // "Save as" another name writes into the root.
+    let save_as = json!({ "path": "mine.toml", "task": loaded.json()["task"] });
+    assert_eq!(post(address, "/api/task/save", &save_as.to_string()).status, 200);
+    assert!(inside.join("mine.toml").is_file());
+}
+
+#[test]
+fn issue_16_a_file_on_disk_is_read_before_the_built_in_one_and_may_be_written() {
+    let dir = root();
+    let inside = dir.path().join("root");
+    let cells = inside.join("examples/cells");
+    std::fs::create_dir_all(&cells).unwrap();
+    let mine = "robot = \"manutec-r3\"\n[[obstacle]]\nname = \"Bola\"\nshape = { sphere = { radius_mm = 50 } }\npose = [900, 0, 500, 0, 0, 0]\n";
+    std::fs::write(cells.join("simulation3.toml"), mine).unwrap();
+    let address = serve(&inside);
+    let cell = listed(address).into_iter().find(|f| f["path"] == "examples/cells/simulation3.toml").unwrap();
+    assert_eq!(cell["built_in"], false, "the disk's file: {cell}");
+    let scene = post(address, "/api/scene/open", r#"{"path":"examples/cells/simulation3.toml"}"#).json();
+    let names: Vec<&str> =
+        scene["cell"]["objects"].as_array().unwrap().iter().filter_map(|o| o["object"]["name"].as_str()).collect();
+    assert_eq!(names, ["Bola"], "the disk's cell, not the demo's");
+}
+
+#[test]
+fn issue_16_saving_over_another_file_asks_first() {
+    let dir = root();
+    let inside = dir.path().join("root");
+    let address = serve(&inside);
+    let id = new_session(address);
+    assert_eq!(command(address, &id, json!({"op": "save", "path": "a.ref"})).status, 200);
+    let other = new_session(address);
+    let answer = command(address, &other, json!({"op": "save", "path": "a.ref"}));
+    assert_eq!((answer.status, answer.json()["kind"].as_str()), (409, Some("exists")), "{}", answer.body);
+    assert_eq!(answer.json()["params"]["path"], "a.ref");
+    let answer = command(address, &other, json!({"op": "save", "path": "a.ref", "overwrite": true}));
+    assert_eq!(answer.status, 200, "{}", answer.body);
+    // Its own file again: saved without asking.
+    assert_eq!(command(address, &other, json!({"op": "save"})).status, 200);
 }

@@ -97,11 +97,17 @@ impl Bench {
         answer.json()
     }
 
+    /// `name` joins and takes the lock: their token and the lock's.
+    fn holder(&self, name: &str) -> (String, String) {
+        let operator = self.join(name);
+        let lock = self.ok(&operator, None, json!({ "op": "take_lock" }))["lock"].as_str().unwrap().to_string();
+        (operator, lock)
+    }
+
     /// `name` joins, takes the lock and switches to keyboard mode: the rig driven and
     /// pressurised. Their token and the lock's.
     fn drive(&self, name: &str) -> (String, String) {
-        let operator = self.join(name);
-        let lock = self.ok(&operator, None, json!({ "op": "take_lock" }))["lock"].as_str().unwrap().to_string();
+        let (operator, lock) = self.holder(name);
         self.ok(&operator, Some(&lock), json!({ "op": "set_mode", "mode": "keyboard" }));
         self.wait(10.0, &operator, &lock, |s| s["mode"] == "keyboard" && s["lines"]["pressure_ok"] == true);
         assert_eq!(self.rig.state().coils & DRIVEN_COILS, DRIVEN_COILS, "the rig is driven and pressurised");
@@ -262,21 +268,37 @@ fn bad_commands_are_answered_4xx_with_a_message() {
     let lock = bench.ok(&ana, None, json!({ "op": "take_lock" }))["lock"].as_str().unwrap().to_string();
     let lock = Some(lock.as_str());
     let cases = [
-        (json!({ "op": "fly" }), 400),
-        (json!({ "op": "set_mode", "mode": "warp" }), 400),
-        (json!({ "op": "set_mode", "mode": "automatic" }), 409),
-        (json!({ "op": "run", "tasks": [] }), 400),
-        (json!({ "op": "gamepad", "axes": [f64::MAX, 0.0], "settings": { "deadband": 2.0 } }), 400),
-        (json!({ "op": "record_trajectory", "path": "t.ref", "min_change_deg": -1.0 }), 400),
-        (json!({ "op": "calibration_record" }), 400),
-        (json!({ "op": "calibration_load", "path": "missing.json" }), 404),
-        (json!({ "op": "master", "target": { "joints_deg": [1e9, 0, 0, 0, 0, 0], "gripper_percent": 0 } }), 400),
-        (json!({ "op": "self_test", "tolerance_lsb": -1.0 }), 400),
+        (json!({ "op": "fly" }), 400, "bad_json"),
+        (json!({ "op": "set_mode", "mode": "warp" }), 400, "bad_json"),
+        (json!({ "op": "set_mode", "mode": "automatic" }), 400, "bad_value"),
+        (json!({ "op": "run", "tasks": [] }), 400, "bad_value"),
+        (json!({ "op": "run", "tasks": [{ "path": "a.ref" }], "speed_percent": 5 }), 400, "bad_value"),
+        (json!({ "op": "gamepad", "axes": [f64::MAX, 0.0], "settings": { "deadband": 2.0 } }), 400, "bad_value"),
+        (json!({ "op": "gamepad", "axes": [0.0], "settings": { "linear_mm_s": 1e4 } }), 400, "bad_value"),
+        (
+            json!({ "op": "velocity", "velocity": { "linear_mm_s": [1e9, 0, 0], "angular_deg_s": [0, 0, 0] } }),
+            400,
+            "bad_value",
+        ),
+        (json!({ "op": "record_trajectory", "path": "t.ref", "min_change_deg": -1.0 }), 400, "bad_value"),
+        (json!({ "op": "record_position", "path": "t.txt" }), 400, "wrong_extension"),
+        (json!({ "op": "calibration_record" }), 400, "no_wizard"),
+        (json!({ "op": "calibration_load", "path": "missing.json" }), 404, "no_file"),
+        (
+            json!({ "op": "master", "target": { "joints_deg": [1e9, 0, 0, 0, 0, 0], "gripper_percent": 0 } }),
+            400,
+            "bad_value",
+        ),
+        (json!({ "op": "self_test", "tolerance_lsb": -1.0 }), 400, "bad_value"),
+        (json!({ "op": "self_test", "tolerance_lsb": 1000.0 }), 400, "bad_value"),
+        (json!({ "op": "stop_recording" }), 409, "not_recording"),
     ];
-    for (command, expected) in cases {
+    for (command, expected, kind) in cases {
         let (status, body) = bench.command(&ana, lock, command.clone());
         assert_eq!(status, expected, "{command}: {body}");
+        assert_eq!(body["kind"], kind, "{command}: {body}");
         assert!(!body["message"].as_str().unwrap().is_empty(), "{command}: {body}");
+        assert!(body["params"].is_object() && body["category"].is_string(), "{command}: {body}");
     }
     let long = "x".repeat(100);
     assert_eq!(post(bench.address, "/api/cmk/operators", &json!({ "name": long }).to_string()).status, 400);
@@ -558,4 +580,133 @@ fn an_operator_lives_while_its_page_socket_is_open_and_goes_with_it() {
         std::thread::sleep(Duration::from_millis(20));
     }
     assert!(bench.state()["holder"].is_null(), "its lock went with it");
+}
+
+/// The rig's true joints stay within 0.2° of `q0` over the next `samples` states (heartbeating).
+fn assert_still(bench: &Bench, who: (&str, &str), q0: [f64; 6], samples: usize) {
+    for _ in 0..samples {
+        bench.command(who.0, Some(who.1), json!({ "op": "heartbeat" }));
+        let q = bench.rig.state().slave_deg;
+        assert!((0..6).all(|i| (q[i] - q0[i]).abs() < 0.2), "the rig's arm moved: {q0:?} → {q:?}");
+        bench.state();
+    }
+}
+
+/// An error answer: its status, kind and params.
+fn refused(bench: &Bench, who: (&str, &str), command: Value, status: u16, kind: &str) -> Value {
+    let (got, body) = bench.command(who.0, Some(who.1), command.clone());
+    assert_eq!((got, body["kind"].as_str().unwrap_or("")), (status, kind), "{command}: {body}");
+    assert!(!body["message"].as_str().unwrap().is_empty(), "{command}: {body}");
+    body["params"].clone()
+}
+
+#[test]
+fn issue_16_every_refusal_answers_4xx_with_its_kind_and_the_arm_stays() {
+    let dir = root();
+    let bench = Bench::start(dir.path());
+    let joined = post(bench.address, "/api/cmk/operators", r#"{"name":"ana"}"#).json();
+    let ana = joined["operator"].as_str().unwrap().to_string();
+    let lock = bench.ok(&ana, None, json!({ "op": "take_lock" }))["lock"].as_str().unwrap().to_string();
+    // The page knows the lock is its own by the operator's id.
+    bench.wait(5.0, &ana, &lock, |s| s["holder"]["id"] == joined["id"] && joined["id"].is_u64());
+    let who = (ana.as_str(), lock.as_str());
+
+    // Stopped: a mode switch is refused by the loop, with its reason.
+    bench.ok(&ana, None, json!({ "op": "emergency_stop" }));
+    bench.wait(10.0, &ana, &lock, |s| s["stop"]["emergency"] == true);
+    let params = refused(&bench, who, json!({ "op": "set_mode", "mode": "keyboard" }), 409, "arm_stopped");
+    assert_eq!(params["command"], "set_mode");
+    let last_event = |s: &Value| s["events"].as_array().and_then(|e| e.last()).cloned().unwrap_or_default();
+    let state = bench.wait(5.0, &ana, &lock, |s| last_event(s)["kind"] == "refused");
+    let last = last_event(&state);
+    assert_eq!((last["kind"].as_str(), last["params"]["reason_kind"].as_str()), (Some("refused"), Some("arm_stopped")));
+    assert_eq!(last["seq"], state["events_last_seq"]);
+    bench.ok(&ana, Some(&lock), json!({ "op": "reset_emergency" }));
+    bench.wait(10.0, &ana, &lock, |s| s["stop"].is_null());
+
+    // Idle: a jog needs keyboard mode.
+    let jog = |joint: Value, step: Value| json!({ "op": "jog", "jog": { "space": "joint", "joint": joint, "step_deg": step } });
+    let params = refused(&bench, who, jog(json!(0), json!(5.0)), 409, "wrong_mode");
+    assert_eq!((params["command"].as_str(), params["needs"].as_str()), (Some("jog"), Some("keyboard")));
+
+    bench.ok(&ana, Some(&lock), json!({ "op": "set_mode", "mode": "keyboard" }));
+    let start = bench.wait(10.0, &ana, &lock, |s| s["mode"] == "keyboard" && joints_settled(s));
+    let q0 = bench.rig.state().slave_deg;
+    // Out of range, not a joint, not a number: refused at the API, never clamped.
+    let params = refused(&bench, who, jog(json!(6), json!(1.0)), 400, "bad_value");
+    assert_eq!((params["field"].as_str(), params["value"].as_f64()), (Some("the joint"), Some(6.0)));
+    let params = refused(&bench, who, jog(json!(0), json!(1e9)), 400, "bad_value");
+    assert_eq!((params["field"].as_str(), params["value"].as_f64()), (Some("the joint step"), Some(1e9)));
+    assert!(params["range"].as_str().unwrap().contains("10°"), "{params}");
+    let nan = r#"{"op":"jog","jog":{"space":"joint","joint":0,"step_deg":NaN},"operator":"OP","lock":"LOCK"}"#;
+    let answer = post(bench.address, "/api/cmk/command", &nan.replace("OP", &ana).replace("LOCK", &lock));
+    assert_eq!((answer.status, answer.json()["kind"].as_str()), (400, Some("bad_json")), "{}", answer.body);
+    assert_still(&bench, who, q0, 20);
+    assert_eq!(bench.state()["snapshot"]["reference_deg"], start["snapshot"]["reference_deg"]);
+
+    // Up (world z) 100 mm at a time until the arm cannot reach: that jog is refused, the
+    // arm stays where the last step took it.
+    let up = json!({ "op": "jog", "jog": { "space": "cartesian", "axis": 2, "step": 100.0, "frame": "world" } });
+    let mut unreachable = None;
+    for _ in 0..30 {
+        let (status, body) = bench.command(&ana, Some(&lock), up.clone());
+        if status != 200 {
+            unreachable = Some((status, body));
+            break;
+        }
+        bench.wait(20.0, &ana, &lock, |s| !s["snapshot"]["stop"].is_null() || joints_settled(s));
+        assert!(bench.state()["snapshot"]["stop"].is_null(), "{:#}", bench.state());
+    }
+    let (status, body) = unreachable.expect("30 steps of 100 mm up, all reached");
+    assert_eq!(
+        (status, body["kind"].as_str(), body["params"]["command"].as_str()),
+        (400, Some("unreachable"), Some("jog"))
+    );
+    assert_still(&bench, who, bench.rig.state().slave_deg, 20);
+    let events = |s: &Value| s["events"].as_array().cloned().unwrap_or_default();
+    bench.wait(5.0, &ana, &lock, |s| events(s).iter().any(|e| e["kind"] == "unreachable"));
+}
+
+#[test]
+fn issue_16_the_event_log_keeps_the_last_thousand_and_answers_after_a_number() {
+    let dir = root();
+    let bench = Bench::start(dir.path());
+    let (ana, lock) = bench.holder("ana");
+    // Each jog in idle mode is refused: one event each, from four clients at once.
+    let jog =
+        json!({ "op": "jog", "jog": { "space": "joint", "joint": 0, "step_deg": 1.0 }, "operator": ana, "lock": lock });
+    std::thread::scope(|scope| {
+        for _ in 0..4 {
+            scope.spawn(|| {
+                for k in 0..265 {
+                    if k % 10 == 0 {
+                        bench.ok(&ana, Some(&lock), json!({ "op": "heartbeat" }));
+                    }
+                    let answer = post(bench.address, "/api/cmk/command", &jog.to_string());
+                    assert_eq!(answer.status, 409, "{}", answer.body);
+                }
+            });
+        }
+    });
+    // Every refusal numbered (the feed reads the loop's events every 50 ms).
+    let state = bench.wait(5.0, &ana, &lock, |s| s["events_last_seq"].as_u64() >= Some(1060));
+    let last = state["events_last_seq"].as_u64().unwrap();
+    assert_eq!(state["events"].as_array().unwrap().len(), 32, "the state carries the newest 32");
+    let all = get(bench.address, "/api/cmk/events").json()["events"].as_array().unwrap().clone();
+    assert_eq!(all.len(), 1000, "the log keeps the last thousand");
+    let seqs: Vec<u64> = all.iter().map(|e| e["seq"].as_u64().unwrap()).collect();
+    assert!(seqs.windows(2).all(|w| w[1] == w[0] + 1), "oldest first, none missing");
+    assert!(*seqs.last().unwrap() >= last && seqs[0] == seqs[999] - 999);
+    let refusal = &all[999];
+    assert_eq!(
+        (refusal["kind"].as_str(), refusal["params"]["reason_kind"].as_str()),
+        (Some("refused"), Some("wrong_mode"))
+    );
+    assert!(refusal["text"].as_str().unwrap().contains("jog"), "{refusal}");
+    let newest = seqs[999];
+    let after = get(bench.address, &format!("/api/cmk/events?after={}", newest - 5)).json();
+    let after: Vec<u64> = after["events"].as_array().unwrap().iter().map(|e| e["seq"].as_u64().unwrap()).collect();
+    assert_eq!(after, (newest - 4..=newest).collect::<Vec<_>>());
+    let bad = get(bench.address, "/api/cmk/events?after=soon");
+    assert_eq!((bad.status, bad.json()["kind"].as_str()), (400, Some("bad_json")), "{}", bad.body);
 }

@@ -82,22 +82,23 @@ pub fn run_once(
     }
     let points = items.iter().map(|i| i.points_deg.len()).sum();
     let n = items.len();
-    alone.supervisor.run(&alone.lock, items, options)?;
-    // Refused because the arm is stopped: the stop's reason is the run's.
-    let stop = || alone.supervisor.snapshot().and_then(|s| s.stop);
-    let refused = |reason| RunSummary {
-        end: stop().map_or(RunEnd::Refused { reason }, |s| RunEnd::Stopped { reason: s.reason }),
-        points,
-        items: n,
-        max_tracking_error_deg: [0.0; 6],
-        duration_s: 0.0,
+    let outcome = match alone.supervisor.run(&alone.lock, items, options) {
+        // Refused because the arm is stopped: the stop's reason is the run's.
+        Err(ControlError::Refused { refusal, .. }) => RunSummary {
+            end: (alone.supervisor.snapshot().and_then(|s| s.stop))
+                .map_or(RunEnd::Refused { reason: refusal }, |s| RunEnd::Stopped { reason: s.reason }),
+            points,
+            items: n,
+            max_tracking_error_deg: [0.0; 6],
+            duration_s: 0.0,
+        },
+        Err(e) => return Err(e),
+        // A run lasts as long as its timing says; a day is a bound that only a stuck loop meets.
+        Ok(()) => alone.wait_for(Duration::from_secs(86_400), |e| match e {
+            Event::RunFinished { summary } => Some(*summary),
+            _ => None,
+        })?,
     };
-    // A run lasts as long as its timing says; a day is a bound that only a stuck loop meets.
-    let outcome = alone.wait_for(Duration::from_secs(86_400), |e| match e {
-        Event::RunFinished { summary } => Some(*summary),
-        Event::Refused { command: "run", reason } => Some(refused(reason)),
-        _ => None,
-    })?;
     if record.is_some() {
         alone.supervisor.stop_recording(&alone.lock)?;
     }

@@ -21,13 +21,26 @@ use crate::modes::{Active, Automatic, Context, Keyboard, ModeConfig, SpaceMouse}
 use crate::recorder::Record;
 use crate::safety::{Approved, CycleFacts, Measured, SafetyConfig, SafetyLayer};
 use crate::selftest::SelfTest;
-use crate::state::{EstopSource, Event, GripperAction, Jog, Mode, RunEnd, Snapshot, StopReason, TimedEvent, Velocity};
+use crate::state::{
+    EstopSource, Event, GripperAction, Jog, Mode, Refusal, RunEnd, Snapshot, StopReason, TimedEvent, Velocity,
+};
 
 /// The master arm's A/D channels, as bits.
 const MASTER_CHANNELS: u16 = 0xff00;
 
 /// Commands taken per cycle at most, so a flood cannot stretch a cycle.
 const COMMANDS_PER_CYCLE: usize = 8;
+
+/// What the loop answers a command with: carried out, or why not.
+pub(crate) type Verdict = Result<(), Refusal>;
+
+/// A command in the queue, with where its verdict goes (none: nobody waits for it). The
+/// caller makes the channel; the loop only sends on it, which does not allocate.
+#[derive(Debug)]
+pub(crate) struct Queued {
+    pub command: LoopCommand,
+    pub reply: Option<SyncSender<Verdict>>,
+}
 
 /// What the supervisor asks of the loop.
 #[derive(Debug)]
@@ -47,6 +60,26 @@ pub(crate) enum LoopCommand {
     Shutdown,
 }
 
+impl LoopCommand {
+    /// The op's snake_case name, as events and errors say it.
+    fn name(&self) -> &'static str {
+        match self {
+            LoopCommand::SetMode(_) => "set_mode",
+            LoopCommand::Run(_) => "run",
+            LoopCommand::Jog(_) => "jog",
+            LoopCommand::Velocity(_) => "velocity",
+            LoopCommand::Gripper(_) => "gripper",
+            LoopCommand::SelfTest(_) => "self_test",
+            LoopCommand::SetCalibration(_) => "set_calibration",
+            LoopCommand::SetSafety(_) => "set_safety",
+            LoopCommand::SetRecorder(_) => "set_recorder",
+            LoopCommand::ResetEmergency => "reset_emergency",
+            LoopCommand::Acknowledge => "acknowledge",
+            LoopCommand::Shutdown => "shutdown",
+        }
+    }
+}
+
 /// The loop's state. Only [`Controller::cycle`] touches the board, and it writes nothing but
 /// what the safety layer approved.
 pub(crate) struct Controller {
@@ -55,7 +88,7 @@ pub(crate) struct Controller {
     modes: ModeConfig,
     safety: SafetyLayer,
     active: Active,
-    commands: Receiver<LoopCommand>,
+    commands: Receiver<Queued>,
     /// Set by any operator's emergency stop: checked every cycle, ahead of the queue.
     estop: Arc<AtomicBool>,
     events: SyncSender<TimedEvent>,
@@ -86,7 +119,7 @@ impl std::fmt::Debug for Controller {
 
 /// The channels the controller talks through.
 pub(crate) struct Wiring {
-    pub commands: Receiver<LoopCommand>,
+    pub commands: Receiver<Queued>,
     pub estop: Arc<AtomicBool>,
     pub events: SyncSender<TimedEvent>,
     pub latest: Arc<Latest<Snapshot>>,
@@ -179,37 +212,39 @@ impl Controller {
         }
     }
 
-    fn refuse(&mut self, command: &'static str, reason: &'static str, time_s: f64) {
-        self.emit(Event::Refused { command, reason }, time_s);
+    /// Carries out one command, with `measured` the freshest plausible sample; a refusal is
+    /// also an event.
+    fn apply(&mut self, command: LoopCommand, measured: Option<Measured>, time_s: f64) -> Verdict {
+        let command_name = command.name();
+        let verdict = self.carry_out(command, measured, time_s);
+        match verdict {
+            Ok(()) => {}
+            Err(Refusal::Unreachable) => self.emit(Event::Unreachable, time_s),
+            Err(reason) => self.emit(Event::Refused { command: command_name, reason }, time_s),
+        }
+        verdict
     }
 
-    /// Carries out one command, with `measured` the freshest plausible sample.
-    fn apply(&mut self, command: LoopCommand, measured: Option<Measured>, time_s: f64) {
+    fn carry_out(&mut self, command: LoopCommand, measured: Option<Measured>, time_s: f64) -> Verdict {
         let stopped = self.safety.stop();
         let checked = self.safety.channels_checked();
-        let needs_arm = |name: &'static str| -> Result<Measured, (&'static str, &'static str)> {
+        let needs_arm = || -> Result<Measured, Refusal> {
             if stopped.is_some() {
-                return Err((name, "the arm is stopped: acknowledge (or reset the emergency stop) first"));
+                return Err(Refusal::ArmStopped);
             }
             if !checked {
-                return Err((name, "the arm's sensors are still being checked, or one reads badly"));
+                return Err(Refusal::SensorsChecking);
             }
-            measured.ok_or((name, "there is no good sample of the arm yet"))
+            measured.ok_or(Refusal::NoSample)
         };
         match command {
+            LoopCommand::SetMode(Mode::Idle) => self.switch(Active::Idle, time_s),
             LoopCommand::SetMode(mode) => {
-                if mode == Mode::Idle {
-                    return self.switch(Active::Idle, time_s);
-                }
-                let m = match needs_arm("set mode") {
-                    Ok(m) => m,
-                    Err((c, r)) => return self.refuse(c, r, time_s),
-                };
+                let m = needs_arm()?;
                 let gripper_percent = self.safety.gripper_hold(&m);
                 let next = match mode {
                     Mode::MasterSlave if self.safety.faulty_channels() & MASTER_CHANNELS != 0 => {
-                        let reason = "a master channel reads badly (the snapshot's faulty channels name it)";
-                        return self.refuse("set mode", reason, time_s);
+                        return Err(Refusal::MasterFaulty);
                     }
                     Mode::MasterSlave => Active::MasterSlave { aligned: false, hold_deg: m.slave_deg, gripper_percent },
                     Mode::Keyboard => Active::Keyboard(Keyboard::new(&m, gripper_percent)),
@@ -218,46 +253,37 @@ impl Controller {
                         hold_deg: m.slave_deg,
                         gripper: crate::modes::Gripper::holding(gripper_percent),
                     },
-                    Mode::Idle | Mode::Automatic | Mode::SelfTest => {
-                        return self.refuse("set mode", "automatic and self-test have commands of their own", time_s);
-                    }
+                    // Run and self-test have commands of their own (the supervisor refuses
+                    // these before they are queued).
+                    Mode::Idle | Mode::Automatic | Mode::SelfTest => return Err(Refusal::WrongMode { needs: mode }),
                 };
                 self.switch(next, time_s);
             }
-            LoopCommand::Run(run) => {
-                let m = match needs_arm("run") {
-                    Ok(m) => m,
-                    Err((c, r)) => return self.refuse(c, r, time_s),
-                };
-                let mut automatic = run;
+            LoopCommand::Run(mut automatic) => {
+                let m = needs_arm()?;
                 let gripper_percent = self.safety.gripper_hold(&m);
-                if automatic.begin(&m, self.modes.start_tolerance_deg, gripper_percent) {
-                    self.switch(Active::Automatic(automatic), time_s);
-                } else {
-                    self.refuse("run", "the arm moved since the run was prepared", time_s);
+                if !automatic.begin(&m, self.modes.start_tolerance_deg, gripper_percent) {
+                    return Err(Refusal::ArmMoved);
                 }
+                self.switch(Active::Automatic(automatic), time_s);
             }
             LoopCommand::Jog(jog) => match &mut self.active {
-                Active::Keyboard(k) => {
-                    if !k.jog(&self.robot, jog) {
-                        self.emit(Event::Unreachable, time_s);
-                    }
-                }
-                _ => self.refuse("jog", "jogging the arm needs keyboard mode", time_s),
+                Active::Keyboard(k) => k.jog(&self.robot, jog)?,
+                _ => return Err(Refusal::WrongMode { needs: Mode::Keyboard }),
             },
             LoopCommand::Velocity(v) => match &mut self.active {
                 Active::SpaceMouse(s) => s.set_velocity(v, time_s),
-                _ => self.refuse("velocity", "a velocity needs space-mouse mode", time_s),
+                _ => return Err(Refusal::WrongMode { needs: Mode::SpaceMouse }),
             },
             LoopCommand::Gripper(action) => match &mut self.active {
                 Active::Keyboard(k) => k.gripper(action, time_s),
-                _ => self.refuse("gripper", "gripper instructions by hand need keyboard mode", time_s),
+                _ => return Err(Refusal::WrongMode { needs: Mode::Keyboard }),
             },
             LoopCommand::SelfTest(test) => {
                 // The loopback disconnects the arm, so a protective stop (a broken channel, say)
                 // does not keep the test from finding its cause; an emergency stop does.
                 if stopped.is_some_and(|s| s.reason.is_emergency()) {
-                    return self.refuse("self-test", "reset the emergency stop first", time_s);
+                    return Err(Refusal::EmergencyLatched);
                 }
                 if self.safety.acknowledge() {
                     self.emit(Event::StopCleared, time_s);
@@ -282,6 +308,7 @@ impl Controller {
             }
             LoopCommand::Shutdown => self.running = false,
         }
+        Ok(())
     }
 
     /// One cycle starting at `start`. False once the loop is told to end (after it parked the
@@ -322,7 +349,13 @@ impl Controller {
         }
         for _ in 0..COMMANDS_PER_CYCLE {
             match self.commands.try_recv() {
-                Ok(command) => self.apply(command, self.last_good, time_s),
+                Ok(Queued { command, reply }) => {
+                    let verdict = self.apply(command, self.last_good, time_s);
+                    // The caller may have stopped waiting: then nobody needs the verdict.
+                    if let Some(reply) = reply {
+                        let _ = reply.try_send(verdict);
+                    }
+                }
                 Err(TryRecvError::Empty) => break,
                 Err(TryRecvError::Disconnected) => {
                     // The supervisor is gone: nobody can command or watch the arm.

@@ -4,10 +4,13 @@
 use std::path::PathBuf;
 
 use trajeto_app::AppError;
-use trajeto_io::{ErrorKind, FileError};
+use trajeto_io::{ErrorCode, ErrorKind, FileError};
 use trajeto_kin::KinError;
 use trajeto_plan::PlanError;
 use trajeto_scene::SceneError;
+use trajeto_sim::SimError;
+
+use crate::state::{Mode, Refusal};
 
 /// What can go wrong when setting up, commanding or recording the controller.
 #[derive(Debug, thiserror::Error)]
@@ -52,8 +55,26 @@ pub enum ControlError {
     #[error("the controller's command queue is full; try again")]
     Busy,
 
-    #[error("{command} needs {needs}")]
-    WrongMode { command: &'static str, needs: &'static str },
+    #[error("{command} needs {} mode", needs.name())]
+    WrongMode { command: &'static str, needs: Mode },
+
+    /// The loop refused the command (an event says so too).
+    #[error("{command} refused: {refusal}")]
+    Refused { command: &'static str, refusal: Refusal },
+
+    /// The loop did not answer within a second: the command may still be carried out.
+    #[error("{command}: the controller did not answer in time")]
+    NoVerdict { command: &'static str },
+
+    /// A mode `set_mode` does not select.
+    #[error("set_mode selects idle, master_slave, keyboard, space_mouse or animation, not {} (run and self_test have commands of their own)", mode.name())]
+    NotAMode { mode: Mode },
+
+    #[error("a {what} recording is already under way")]
+    AlreadyRecording { what: &'static str },
+
+    #[error("no {what} recording is under way")]
+    NotRecording { what: &'static str },
 
     #[error("the arm was stopped: {reason}")]
     Stopped { reason: String },
@@ -87,6 +108,9 @@ pub enum ControlError {
 
     #[error(transparent)]
     App(#[from] AppError),
+
+    #[error(transparent)]
+    Sim(#[from] SimError),
 }
 
 impl ControlError {
@@ -98,13 +122,21 @@ impl ControlError {
             | ControlError::BadFile { .. }
             | ControlError::BaseIdentification { .. }
             | ControlError::Unplanned { .. }
-            | ControlError::Calibration { .. } => ErrorKind::BadInput,
+            | ControlError::Calibration { .. }
+            | ControlError::NotAMode { .. } => ErrorKind::BadInput,
+            ControlError::Refused { refusal, .. } => match refusal {
+                Refusal::Unreachable | Refusal::BeyondLimit { .. } | Refusal::NoJoint { .. } => ErrorKind::BadInput,
+                _ => ErrorKind::Conflict,
+            },
             ControlError::NotAuthenticated | ControlError::NotHolder => ErrorKind::Refused,
             ControlError::LockHeld { .. }
             | ControlError::OperatorName { .. }
             | ControlError::Stopped { .. }
             | ControlError::Busy
+            | ControlError::AlreadyRecording { .. }
+            | ControlError::NotRecording { .. }
             | ControlError::WrongMode { .. } => ErrorKind::Conflict,
+            ControlError::NoVerdict { .. } => ErrorKind::Internal,
             ControlError::Connect { .. } | ControlError::SpaceMouse { .. } => ErrorKind::NotFound,
             ControlError::Bind { .. }
             | ControlError::Thread(_)
@@ -115,6 +147,63 @@ impl ControlError {
             ControlError::Plan(e) => e.kind(),
             ControlError::Scene(e) => e.kind(),
             ControlError::App(e) => e.kind(),
+            ControlError::Sim(e) => e.kind(),
+        }
+    }
+
+    /// Its id and params (the console's README lists them); `command` is the op's snake_case
+    /// name.
+    pub fn code(&self) -> ErrorCode {
+        let code = ErrorCode::new;
+        match self {
+            ControlError::BadAddress { url, problem } => code("bad_address").text("url", url).text("problem", problem),
+            ControlError::Connect { address, .. } => code("cannot_connect").text("address", address),
+            ControlError::Bind { address, .. } => code("cannot_listen").text("address", address),
+            ControlError::Thread(_) => code("internal"),
+            ControlError::BadValue { what, value, range } => {
+                code("bad_value").text("field", what).number("value", *value).text("range", range)
+            }
+            ControlError::BadFault { text, problem } => code("bad_fault").text("text", text).text("problem", problem),
+            ControlError::BadFile { path, problem } => ErrorCode::bad_file(&path.display().to_string(), None, problem),
+            ControlError::OperatorName { name } => code("name_taken").text("name", name),
+            ControlError::NotAuthenticated => code("not_authenticated"),
+            ControlError::LockHeld { holder } => code("lock_held").text("holder", holder),
+            ControlError::NotHolder => code("not_holder"),
+            ControlError::NotRunning => code("not_running"),
+            ControlError::Busy => code("queue_full"),
+            ControlError::WrongMode { command, needs } => {
+                code("wrong_mode").text("command", command).text("needs", needs.name())
+            }
+            ControlError::Refused { command, refusal } => {
+                let refused = code(refusal.id()).text("command", command);
+                match *refusal {
+                    Refusal::WrongMode { needs } => refused.text("needs", needs.name()),
+                    Refusal::BeyondLimit { joint, value_deg, min_deg, max_deg } => {
+                        ErrorCode::beyond_limit(joint, value_deg, min_deg, max_deg).text("command", command)
+                    }
+                    Refusal::NoJoint { joint } => refused.count("joint", joint + 1),
+                    _ => refused,
+                }
+            }
+            ControlError::NoVerdict { command } => code("no_verdict").text("command", command),
+            ControlError::NotAMode { mode } => code("bad_value")
+                .text("field", "mode")
+                .text("value", mode.name())
+                .text("range", "idle, master_slave, keyboard, space_mouse or animation"),
+            ControlError::AlreadyRecording { what } => code("already_recording").text("what", what),
+            ControlError::NotRecording { what } => code("not_recording").text("what", what),
+            ControlError::Stopped { reason } => code("run_stopped").text("reason", reason),
+            ControlError::Unplanned { reason } => code("unplanned").text("reason", reason),
+            ControlError::BaseIdentification { problem } => code("base_identification").text("problem", problem),
+            ControlError::Calibration { problem } => code("bad_calibration").text("problem", problem),
+            ControlError::Recording { path, .. } => code("cannot_record").path("path", path),
+            ControlError::SpaceMouse { path, .. } => code("space_mouse").path("path", path),
+            ControlError::File(e) => e.code(),
+            ControlError::Robot(e) => e.code(),
+            ControlError::Plan(e) => e.code(),
+            ControlError::Scene(e) => e.code(),
+            ControlError::App(e) => e.code(),
+            ControlError::Sim(e) => e.code(),
         }
     }
 }

@@ -30,6 +30,23 @@ pub struct SelfTestOptions {
     pub samples: usize,
 }
 
+/// Largest self-test tolerance, A/D counts: a looser one passes a broken channel.
+pub const MAX_TOLERANCE_LSB: f64 = 100.0;
+
+impl SelfTestOptions {
+    /// The tolerance above 0 and at most [`MAX_TOLERANCE_LSB`]; at least one sample.
+    pub fn validate(&self) -> Result<(), crate::ControlError> {
+        if !(self.tolerance_lsb > 0.0 && self.tolerance_lsb <= MAX_TOLERANCE_LSB) {
+            let range = "above 0 and at most 100 counts";
+            return Err(crate::ControlError::BadValue { what: "the tolerance", value: self.tolerance_lsb, range });
+        }
+        if self.samples == 0 {
+            return Err(crate::ControlError::BadValue { what: "the samples", value: 0.0, range: "at least 1" });
+        }
+        Ok(())
+    }
+}
+
 impl Default for SelfTestOptions {
     fn default() -> Self {
         Self { tolerance_lsb: 4.0, settle_cycles: 2, samples: 3 }

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use trajeto_kin::DOF;
 use trajeto_sim::JogFrame;
 
+use crate::ControlError;
 use crate::io::{ANALOG_INPUTS, ANALOG_OUTPUTS, LinkFault};
 use crate::selftest::SelfTestReport;
 
@@ -30,6 +31,19 @@ pub enum Mode {
 }
 
 impl Mode {
+    /// Its snake_case name, as it is serialised.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Idle => "idle",
+            Mode::MasterSlave => "master_slave",
+            Mode::Automatic => "automatic",
+            Mode::Keyboard => "keyboard",
+            Mode::SpaceMouse => "space_mouse",
+            Mode::Animation => "animation",
+            Mode::SelfTest => "self_test",
+        }
+    }
+
     /// True for the modes in which the computer drives the arm (and the lock holder's
     /// heartbeat must stay alive).
     pub fn computer_drives(self) -> bool {
@@ -58,6 +72,59 @@ pub enum Jog {
     Cartesian { axis: usize, step: f64, frame: JogFrame },
 }
 
+/// Largest joint jog step, deg: a jog is a nudge.
+pub const MAX_JOINT_STEP_DEG: f64 = 10.0;
+/// Largest Cartesian jog step along x, y or z, mm.
+pub const MAX_LINEAR_STEP_MM: f64 = 100.0;
+/// Largest Cartesian jog step about ψ, θ or φ, deg.
+pub const MAX_ANGULAR_STEP_DEG: f64 = 10.0;
+/// Fastest Cartesian velocity asked for, mm/s and deg/s per component.
+pub const MAX_LINEAR_MM_S: f64 = 500.0;
+pub const MAX_ANGULAR_DEG_S: f64 = 90.0;
+
+/// `value` above 0 and at most `max` in magnitude, or the error that names it.
+fn step_within(what: &'static str, value: f64, max: f64, range: &'static str) -> Result<(), ControlError> {
+    if value.abs() > 0.0 && value.abs() <= max { Ok(()) } else { Err(ControlError::BadValue { what, value, range }) }
+}
+
+/// Joint or axis `index` (0-based) one of the six.
+fn index_within(what: &'static str, index: usize) -> Result<(), ControlError> {
+    match index < DOF {
+        true => Ok(()),
+        false => Err(ControlError::BadValue { what, value: index as f64, range: "0 to 5" }),
+    }
+}
+
+impl Jog {
+    /// A joint or an axis of the six, a finite step within its range (refused, never clamped):
+    /// |joint step| in (0, 10] °, |linear step| in (0, 100] mm, |angular step| in (0, 10] °.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        match *self {
+            Jog::Joint { joint, step_deg } => {
+                index_within("the joint", joint)?;
+                step_within("the joint step", step_deg, MAX_JOINT_STEP_DEG, "non-zero and at most 10° either way")
+            }
+            Jog::Cartesian { axis, step, .. } => {
+                index_within("the axis", axis)?;
+                match axis < 3 {
+                    true => step_within(
+                        "the linear step",
+                        step,
+                        MAX_LINEAR_STEP_MM,
+                        "non-zero and at most 100 mm either way",
+                    ),
+                    false => step_within(
+                        "the angular step",
+                        step,
+                        MAX_ANGULAR_STEP_DEG,
+                        "non-zero and at most 10° either way",
+                    ),
+                }
+            }
+        }
+    }
+}
+
 /// A Cartesian velocity command for the tool centre point.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Velocity {
@@ -65,6 +132,20 @@ pub struct Velocity {
     pub angular_deg_s: [f64; 3],
     #[serde(default)]
     pub frame: JogFrame,
+}
+
+impl Velocity {
+    /// Finite components within [`MAX_LINEAR_MM_S`] and [`MAX_ANGULAR_DEG_S`] (refused, never
+    /// clamped).
+    pub fn validate(&self) -> Result<(), ControlError> {
+        let within =
+            |what, values: [f64; 3], max: f64, range| match values.iter().find(|v| !v.is_finite() || v.abs() > max) {
+                Some(&value) => Err(ControlError::BadValue { what, value, range }),
+                None => Ok(()),
+            };
+        within("the linear velocity", self.linear_mm_s, MAX_LINEAR_MM_S, "finite, at most 500 mm/s either way")?;
+        within("the angular velocity", self.angular_deg_s, MAX_ANGULAR_DEG_S, "finite, at most 90°/s either way")
+    }
 }
 
 /// Why the arm was stopped.
@@ -274,7 +355,7 @@ pub enum RunEnd {
     Interrupted,
     /// The loop would not start it (the arm stopped, or moved since the run was prepared).
     Refused {
-        reason: &'static str,
+        reason: Refusal,
     },
 }
 
@@ -286,6 +367,72 @@ impl RunEnd {
             RunEnd::Stopped { reason } => Some(reason.to_string()),
             RunEnd::Interrupted => Some("another mode was selected".to_string()),
             RunEnd::Refused { reason } => Some(format!("refused: {reason}")),
+        }
+    }
+}
+
+/// Why the loop refused a command: what the event says, and what the caller that waits for
+/// the loop's verdict is answered ([`crate::ControlError::Refused`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Refusal {
+    /// A stop is in force.
+    ArmStopped,
+    /// Not every channel has read well for long enough yet, or one reads badly.
+    SensorsChecking,
+    /// No plausible sample of the arm yet.
+    NoSample,
+    /// Master-slave with a master channel that reads badly.
+    MasterFaulty,
+    /// The run was timed from where the arm was; it has moved since.
+    ArmMoved,
+    /// The self-test needs the emergency stop reset first.
+    EmergencyLatched,
+    /// A Cartesian jog the inverse kinematics could not reach: the arm did not move.
+    Unreachable,
+    /// A joint jog beyond the joint's limit (1-based joint): the arm did not move.
+    BeyondLimit { joint: usize, value_deg: f64, min_deg: f64, max_deg: f64 },
+    /// A joint index (0-based) the arm does not have.
+    NoJoint { joint: usize },
+    /// The command needs another mode.
+    WrongMode { needs: Mode },
+}
+
+impl Refusal {
+    /// The id pages word it by (the console's error kinds).
+    pub fn id(self) -> &'static str {
+        match self {
+            Refusal::ArmStopped => "arm_stopped",
+            Refusal::SensorsChecking => "sensors_checking",
+            Refusal::NoSample => "no_sample",
+            Refusal::MasterFaulty => "master_faulty",
+            Refusal::ArmMoved => "arm_moved",
+            Refusal::EmergencyLatched => "emergency_latched",
+            Refusal::Unreachable => "unreachable",
+            Refusal::BeyondLimit { .. } => "beyond_limit",
+            Refusal::NoJoint { .. } => "no_joint",
+            Refusal::WrongMode { .. } => "wrong_mode",
+        }
+    }
+}
+
+impl std::fmt::Display for Refusal {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Refusal::ArmStopped => f.write_str("the arm is stopped: acknowledge (or reset the emergency stop) first"),
+            Refusal::SensorsChecking => f.write_str("the arm's sensors are still being checked, or one reads badly"),
+            Refusal::NoSample => f.write_str("there is no good sample of the arm yet"),
+            Refusal::MasterFaulty => {
+                f.write_str("a master channel reads badly (the snapshot's faulty channels name it)")
+            }
+            Refusal::ArmMoved => f.write_str("the arm moved since the run was prepared"),
+            Refusal::EmergencyLatched => f.write_str("reset the emergency stop first"),
+            Refusal::Unreachable => f.write_str("the tool cannot reach that: the step was not taken"),
+            Refusal::BeyondLimit { joint, value_deg, min_deg, max_deg } => {
+                write!(f, "joint {joint} would go to {value_deg:.3}°, beyond its limits [{min_deg:.3}°, {max_deg:.3}°]")
+            }
+            Refusal::NoJoint { joint } => write!(f, "there is no joint {}: the arm has 6", joint + 1),
+            Refusal::WrongMode { needs } => write!(f, "it needs {} mode", needs.name()),
         }
     }
 }
@@ -418,10 +565,10 @@ pub enum Event {
     },
     /// A protective stop was acknowledged, or an emergency stop reset.
     StopCleared,
-    /// A command that the loop could not carry out.
+    /// A command that the loop could not carry out (`command`: its snake_case op name).
     Refused {
         command: &'static str,
-        reason: &'static str,
+        reason: Refusal,
     },
     RunFinished {
         summary: RunSummary,

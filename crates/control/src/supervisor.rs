@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, SyncSender, TrySendError, sync_channel};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
@@ -21,7 +21,7 @@ use trajeto_sim::{JogState, Session, Space};
 use crate::ControlError;
 use crate::access::{AccessControl, LockToken, OperatorId, OperatorToken};
 use crate::calibration::Calibration;
-use crate::controller::{Controller, LoopCommand, Wiring, run_loop};
+use crate::controller::{Controller, LoopCommand, Queued, Verdict, Wiring, run_loop};
 use crate::io::IoBoard;
 use crate::latest::Latest;
 use crate::modes::{ModeConfig, RunItem, RunOptions, prepare};
@@ -34,6 +34,10 @@ use crate::state::{GripperAction, Jog, Mode, Snapshot, TimedEvent, Velocity};
 const COMMAND_QUEUE: usize = 64;
 /// Events waiting to be read at most; the loop drops (and counts) the rest.
 const EVENT_QUEUE: usize = 1024;
+/// Longest a command waits for the loop's verdict: many cycles, on a loaded machine.
+const VERDICT_WAIT: Duration = Duration::from_secs(1);
+/// Largest "record trajectory" change, deg: a coarser one records nothing.
+const MAX_CHANGE_DEG: f64 = 90.0;
 /// Highest loop rate.
 pub const MAX_RATE_HZ: f64 = 1000.0;
 
@@ -85,7 +89,7 @@ pub struct Supervisor {
     project: Project,
     config: ControllerConfig,
     access: AccessControl,
-    commands: SyncSender<LoopCommand>,
+    commands: SyncSender<Queued>,
     estop: Arc<AtomicBool>,
     events: Mutex<Receiver<TimedEvent>>,
     latest: Arc<Latest<Snapshot>>,
@@ -219,23 +223,31 @@ impl Supervisor {
         }
     }
 
-    /// Checks the lock, records the command and queues it for the loop: one step under the
-    /// lock's books, so a lock that lapsed and was taken meanwhile cannot slip a command in.
+    /// Checks the lock, records the command and queues it for the loop (one step under the
+    /// lock's books, so a lock that lapsed and was taken meanwhile cannot slip a command in),
+    /// then waits for the loop's verdict: a refusal is the caller's error.
     fn send(
         &self,
         lock: &LockToken,
-        name: &str,
+        name: &'static str,
         detail: serde_json::Value,
         command: LoopCommand,
     ) -> Result<(), ControlError> {
+        let (reply, verdict) = sync_channel::<Verdict>(1);
         self.access.while_holding(lock, |operator| {
             self.record_command(Some(operator), name, detail);
-            match self.commands.try_send(command) {
+            match self.commands.try_send(Queued { command, reply: Some(reply) }) {
                 Ok(()) => Ok(()),
                 Err(TrySendError::Full(_)) => Err(ControlError::Busy),
                 Err(TrySendError::Disconnected(_)) => Err(ControlError::NotRunning),
             }
-        })
+        })?;
+        match verdict.recv_timeout(VERDICT_WAIT) {
+            Ok(Ok(())) => Ok(()),
+            Ok(Err(refusal)) => Err(ControlError::Refused { command: name, refusal }),
+            Err(RecvTimeoutError::Timeout) => Err(ControlError::NoVerdict { command: name }),
+            Err(RecvTimeoutError::Disconnected) => Err(ControlError::NotRunning),
+        }
     }
 
     /// The loop's mode, as its newest snapshot says.
@@ -246,7 +258,7 @@ impl Supervisor {
     /// Switches to idle, master-slave, keyboard, space mouse or animation.
     pub fn set_mode(&self, lock: &LockToken, mode: Mode) -> Result<(), ControlError> {
         if matches!(mode, Mode::Automatic | Mode::SelfTest) {
-            return Err(ControlError::WrongMode { command: "set mode", needs: "run or self_test for these modes" });
+            return Err(ControlError::NotAMode { mode });
         }
         self.access.while_holding(lock, |_| {
             if mode == Mode::Animation {
@@ -272,6 +284,7 @@ impl Supervisor {
 
     /// One jog step: the arm's in keyboard mode, the model's in animation.
     pub fn jog(&self, lock: &LockToken, jog: Jog) -> Result<(), ControlError> {
+        jog.validate()?;
         if self.mode() != Some(Mode::Animation) {
             return self.send(lock, "jog", json!(jog), LoopCommand::Jog(jog));
         }
@@ -282,7 +295,7 @@ impl Supervisor {
     fn jog_model(&self, operator: OperatorId, jog: Jog) -> Result<(), ControlError> {
         self.record_command(Some(operator), "jog model", json!(jog));
         let mut animation = locked(&self.animation);
-        let session = animation.as_mut().ok_or(ControlError::WrongMode { command: "jog", needs: "a mode" })?;
+        let session = animation.as_mut().ok_or(ControlError::WrongMode { command: "jog", needs: Mode::Animation })?;
         let mut state: JogState = *session.jog_state();
         let step = match jog {
             Jog::Joint { joint, step_deg } => {
@@ -299,9 +312,8 @@ impl Supervisor {
                 step
             }
         };
-        let bad = |e: trajeto_sim::SimError| ControlError::BadFile { path: "animation".into(), problem: e.to_string() };
-        session.set_jog(state).map_err(bad)?;
-        session.jog(step).map_err(bad)
+        session.set_jog(state)?;
+        Ok(session.jog(step)?)
     }
 
     /// The animation's model, while the loop is in animation mode.
@@ -312,6 +324,7 @@ impl Supervisor {
 
     /// A Cartesian velocity for the space-mouse mode (a space mouse or a gamepad).
     pub fn velocity(&self, lock: &LockToken, velocity: Velocity) -> Result<(), ControlError> {
+        velocity.validate()?;
         self.send(lock, "velocity", json!(velocity), LoopCommand::Velocity(velocity))
     }
 
@@ -322,6 +335,7 @@ impl Supervisor {
 
     /// Starts the hardware self-test; its report comes as an event.
     pub fn self_test(&self, lock: &LockToken, options: SelfTestOptions) -> Result<(), ControlError> {
+        options.validate()?;
         self.send(lock, "self_test", json!(options), LoopCommand::SelfTest(Box::new(SelfTest::new(options))))
     }
 
@@ -360,7 +374,7 @@ impl Supervisor {
         self.access.check(lock)?;
         let mut slot = locked(&self.recorder);
         if slot.is_some() {
-            return Err(ControlError::WrongMode { command: "start recording", needs: "no recording under way" });
+            return Err(ControlError::AlreadyRecording { what: "mcap" });
         }
         let recorder = Recorder::start(path)?;
         let own = recorder.sender();
@@ -377,9 +391,7 @@ impl Supervisor {
     }
 
     fn finish_recording(&self) -> Result<RecordingSummary, ControlError> {
-        let (recorder, own) = locked(&self.recorder)
-            .take()
-            .ok_or(ControlError::WrongMode { command: "stop recording", needs: "a recording" })?;
+        let (recorder, own) = locked(&self.recorder).take().ok_or(ControlError::NotRecording { what: "mcap" })?;
         drop(own);
         recorder.finish()
     }
@@ -418,15 +430,16 @@ impl Supervisor {
     /// joint by `min_change_deg` or more.
     pub fn record_trajectory(&self, lock: &LockToken, path: &Path, min_change_deg: f64) -> Result<(), ControlError> {
         self.access.check(lock)?;
-        if min_change_deg.is_nan() || min_change_deg <= 0.0 {
-            return Err(ControlError::BadValue { what: "the change", value: min_change_deg, range: "above 0°" });
+        if !(min_change_deg > 0.0 && min_change_deg <= MAX_CHANGE_DEG) {
+            return Err(ControlError::BadValue {
+                what: "the change",
+                value: min_change_deg,
+                range: "above 0° and at most 90°",
+            });
         }
         let mut slot = locked(&self.trajectory);
         if slot.is_some() {
-            return Err(ControlError::WrongMode {
-                command: "record trajectory",
-                needs: "no trajectory recording under way",
-            });
+            return Err(ControlError::AlreadyRecording { what: "trajectory" });
         }
         let stop = Arc::new(AtomicBool::new(false));
         let (latest, flag) = (self.latest.clone(), stop.clone());
@@ -455,9 +468,7 @@ impl Supervisor {
     /// Ends "record trajectory" and writes the file; the number of points.
     pub fn stop_trajectory(&self, lock: &LockToken) -> Result<usize, ControlError> {
         self.access.check(lock)?;
-        let recording = locked(&self.trajectory)
-            .take()
-            .ok_or(ControlError::WrongMode { command: "stop trajectory", needs: "a trajectory recording" })?;
+        let recording = locked(&self.trajectory).take().ok_or(ControlError::NotRecording { what: "trajectory" })?;
         recording.stop.store(true, Ordering::Release);
         let points = recording.thread.join().map_err(|_| ControlError::NotRunning)?;
         let n = points.len();
@@ -500,7 +511,7 @@ impl Supervisor {
     /// any recording, and gives the last snapshot.
     pub fn shutdown(&self) -> Option<Snapshot> {
         let thread = locked(&self.thread).take()?;
-        let _ = self.commands.send(LoopCommand::Shutdown);
+        let _ = self.commands.send(Queued { command: LoopCommand::Shutdown, reply: None });
         let _ = thread.join();
         if locked(&self.recorder).is_some() {
             let _ = self.finish_recording();

@@ -9,8 +9,8 @@ mod common;
 use std::time::Duration;
 
 use common::{Bench, root};
-use trajeto_control::state::{Event, GripperAction, Jog, Mode, ModeStatus, RunEnd, StopReason};
-use trajeto_control::{RunItem, RunOptions};
+use trajeto_control::state::{Event, GripperAction, Jog, Mode, ModeStatus, Refusal, RunEnd, StopReason};
+use trajeto_control::{ControlError, RunItem, RunOptions};
 use trajeto_plan::trajectory::{Header, Trajectory};
 use trajeto_plan::{Job, PlanOptions, Task, plan};
 
@@ -23,13 +23,14 @@ fn rectangle() -> Trajectory {
 /// Runs the rectangle (with `gripper` after it) and gives how it ended.
 fn run(bench: &Bench, gripper: Option<GripperAction>) -> RunEnd {
     let items = vec![RunItem::new("rectangle", &rectangle(), gripper)];
-    if let Err(e) = bench.supervisor.run(&bench.lock, items, RunOptions { speed_percent: 100.0 }) {
-        panic!("{e}");
+    match bench.supervisor.run(&bench.lock, items, RunOptions { speed_percent: 100.0 }) {
+        Err(ControlError::Refused { refusal, .. }) => return RunEnd::Refused { reason: refusal },
+        Err(e) => panic!("{e}"),
+        Ok(()) => {}
     }
-    let finished = bench.event(30.0, |e| matches!(e, Event::RunFinished { .. } | Event::Refused { .. }));
+    let finished = bench.event(30.0, |e| matches!(e, Event::RunFinished { .. }));
     match finished.event {
         Event::RunFinished { summary } => summary.end,
-        Event::Refused { reason, .. } => RunEnd::Refused { reason },
         _ => unreachable!(),
     }
 }
@@ -80,7 +81,7 @@ fn a_noisy_joint_channel_is_called_noise() {
     assert!(reason.to_string().starts_with("A/D channel 3 (joint 4) is noisy"), "{reason}");
     // A run is refused with that reason, not "the arm moved".
     let end = run(&bench, None);
-    assert!(matches!(end, RunEnd::Refused { reason } if reason.contains("stopped")), "{end:?}");
+    assert_eq!(end, RunEnd::Refused { reason: Refusal::ArmStopped });
 }
 
 #[test]
@@ -98,8 +99,12 @@ fn a_master_channel_fault_in_an_automatic_run_is_reported_and_master_slave_refus
     );
     let s = bench.supervisor.snapshot().unwrap();
     assert_ne!(s.faulty_channels & (1 << 10), 0, "{:016b}", s.faulty_channels);
-    bench.supervisor.set_mode(&bench.lock, Mode::MasterSlave).unwrap();
-    bench.event(2.0, |e| matches!(e, Event::Refused { command: "set mode", .. }));
+    let refused = bench.supervisor.set_mode(&bench.lock, Mode::MasterSlave);
+    assert!(
+        matches!(refused, Err(ControlError::Refused { command: "set_mode", refusal: Refusal::MasterFaulty })),
+        "{refused:?}"
+    );
+    bench.event(2.0, |e| matches!(e, Event::Refused { command: "set_mode", reason: Refusal::MasterFaulty }));
     assert_ne!(bench.supervisor.snapshot().unwrap().status.mode(), Mode::MasterSlave);
 }
 
@@ -121,10 +126,13 @@ fn a_refused_mode_leaves_the_model_alone_and_a_stop_ends_the_animation() {
     // not the model's.
     bench.supervisor.emergency_stop(None);
     bench.wait(2.0, |s| s.stop.is_some());
-    bench.supervisor.set_mode(&bench.lock, Mode::Animation).unwrap();
-    bench.event(2.0, |e| matches!(e, Event::Refused { command: "set mode", .. }));
+    let refused = bench.supervisor.set_mode(&bench.lock, Mode::Animation);
+    assert!(matches!(refused, Err(ControlError::Refused { refusal: Refusal::ArmStopped, .. })), "{refused:?}");
+    bench.event(2.0, |e| matches!(e, Event::Refused { command: "set_mode", .. }));
     assert!(bench.supervisor.animation().is_none(), "the model is not shown: the loop is not animating");
-    bench.supervisor.jog(&bench.lock, Jog::Joint { joint: 0, step_deg: 5.0 }).unwrap();
+    let refused = bench.supervisor.jog(&bench.lock, Jog::Joint { joint: 0, step_deg: 5.0 });
+    let needs_keyboard = Refusal::WrongMode { needs: Mode::Keyboard };
+    assert!(matches!(refused, Err(ControlError::Refused { refusal, .. }) if refusal == needs_keyboard), "{refused:?}");
     bench.event(2.0, |e| matches!(e, Event::Refused { command: "jog", .. }));
     // Reset, animate, then a stop drops the loop to idle: the model goes with it.
     bench.supervisor.reset_emergency(&bench.lock).unwrap();

@@ -52,7 +52,9 @@ fn a_stuck_potentiometer_does_not_follow_its_command() {
     keyboard(&bench);
     let jogged = Instant::now();
     let start = bench.rig.state().slave_deg[1];
-    bench.supervisor.jog(&bench.lock, Jog::Joint { joint: 1, step_deg: 20.0 }).unwrap();
+    for _ in 0..2 {
+        bench.supervisor.jog(&bench.lock, Jog::Joint { joint: 1, step_deg: 10.0 }).unwrap();
+    }
     let (reason, took, _) = stop_after(&bench, jogged, 3.0);
     assert!(matches!(reason, StopReason::NotFollowing { channel, .. } if channel.0 == 1), "{reason:?}");
     assert!(reason.to_string().starts_with("A/D channel 1 (joint 2) does not follow its command"), "{reason}");
@@ -73,7 +75,9 @@ fn a_dropped_link_stops_the_arm_and_the_rigs_watchdog_drops_every_coil() {
     let rig = trajeto_control::rig::RigConfig { watchdog_ms: 500, ..rig_config(&["link-drop-after=1.5"]) };
     let bench = Bench::with(rig, project(None), ControllerConfig::for_robot(&kraft()));
     keyboard(&bench);
-    bench.supervisor.jog(&bench.lock, Jog::Joint { joint: 0, step_deg: 40.0 }).unwrap();
+    for _ in 0..4 {
+        bench.supervisor.jog(&bench.lock, Jog::Joint { joint: 0, step_deg: 10.0 }).unwrap();
+    }
     let moving = bench.wait(2.0, |s| s.stop.is_some() || bench.rig.state().link_dropped);
     assert!(moving.stop.is_none(), "no stop before the drop: {moving:?}");
     let dropped = Instant::now();
@@ -106,7 +110,9 @@ pose = [810, -48.06, 691.88, 0, 0, 0]
     let bench = Bench::with(rig_config(&[]), project, ControllerConfig::for_robot(&kraft()));
     keyboard(&bench);
     let frame = JogFrame::World;
-    bench.supervisor.jog(&bench.lock, Jog::Cartesian { axis: 0, step: 150.0, frame }).unwrap();
+    for _ in 0..2 {
+        bench.supervisor.jog(&bench.lock, Jog::Cartesian { axis: 0, step: 75.0, frame }).unwrap();
+    }
     let (reason, _, _) = stop_after(&bench, Instant::now(), 5.0);
     assert!(matches!(reason, StopReason::Collision { .. }), "{reason:?}");
     bench.hold(0.3);

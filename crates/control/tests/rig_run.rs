@@ -11,7 +11,7 @@ use std::time::Duration;
 use common::{Bench, kraft, root};
 use trajeto_control::access::OperatorToken;
 use trajeto_control::selftest::SelfTestOptions;
-use trajeto_control::state::{Event, Jog, Mode, ModeStatus, RunEnd, StopReason};
+use trajeto_control::state::{Event, Jog, Mode, ModeStatus, Refusal, RunEnd, StopReason};
 use trajeto_control::{ControlError, RunItem, RunOptions};
 use trajeto_plan::trajectory::{Header, Trajectory};
 use trajeto_plan::{Job, PlanOptions, Task, plan};
@@ -125,9 +125,19 @@ fn keyboard_jogs_joints_and_the_tool() {
     bench.supervisor.jog(&bench.lock, Jog::Cartesian { axis: 2, step: 30.0, frame }).unwrap();
     let after = bench.wait(3.0, |s| (s.tcp[2] - before.tcp[2] - 30.0).abs() < 1.0);
     assert!((after.tcp[0] - before.tcp[0]).abs() < 1.5 && (after.tcp[1] - before.tcp[1]).abs() < 1.5, "{after:?}");
-    // Out of reach: refused, the arm stays.
-    bench.supervisor.jog(&bench.lock, Jog::Cartesian { axis: 0, step: 5000.0, frame }).unwrap();
+    // Out of reach: refused (to the caller, and as an event), the target stays.
+    let up = Jog::Cartesian { axis: 2, step: 100.0, frame };
+    let refused = (0..40).find_map(|_| bench.supervisor.jog(&bench.lock, up).err());
+    assert!(matches!(refused, Some(ControlError::Refused { refusal: Refusal::Unreachable, .. })), "{refused:?}");
     bench.event(2.0, |e| matches!(e, Event::Unreachable));
+    // A step beyond the documented range, or not a number: refused before the loop, never clamped.
+    for bad in [
+        Jog::Joint { joint: 0, step_deg: 1e9 },
+        Jog::Joint { joint: 6, step_deg: 1.0 },
+        Jog::Joint { joint: 0, step_deg: f64::NAN },
+    ] {
+        assert!(matches!(bench.supervisor.jog(&bench.lock, bad), Err(ControlError::BadValue { .. })), "{bad:?}");
+    }
 }
 
 #[test]
@@ -250,7 +260,8 @@ fn animation_moves_the_model_and_never_the_arm() {
     bench.wait(2.0, |s| s.status == ModeStatus::Animation);
     let arm = bench.rig.state().slave_deg;
     let model = bench.supervisor.animation().unwrap().joints_deg;
-    bench.supervisor.jog(&bench.lock, Jog::Joint { joint: 0, step_deg: 15.0 }).unwrap();
+    bench.supervisor.jog(&bench.lock, Jog::Joint { joint: 0, step_deg: 10.0 }).unwrap();
+    bench.supervisor.jog(&bench.lock, Jog::Joint { joint: 0, step_deg: 5.0 }).unwrap();
     let frame = trajeto_sim::JogFrame::World;
     bench.supervisor.jog(&bench.lock, Jog::Cartesian { axis: 2, step: -20.0, frame }).unwrap();
     bench.hold(0.5);
@@ -263,7 +274,8 @@ fn animation_moves_the_model_and_never_the_arm() {
     // Back in keyboard mode, the same jog moves the arm.
     bench.supervisor.set_mode(&bench.lock, Mode::Keyboard).unwrap();
     bench.wait(2.0, |s| s.status == ModeStatus::Keyboard);
-    bench.supervisor.jog(&bench.lock, Jog::Joint { joint: 0, step_deg: 15.0 }).unwrap();
+    bench.supervisor.jog(&bench.lock, Jog::Joint { joint: 0, step_deg: 10.0 }).unwrap();
+    bench.supervisor.jog(&bench.lock, Jog::Joint { joint: 0, step_deg: 5.0 }).unwrap();
     bench.wait(3.0, |s| (s.slave_deg[0] - arm[0] - 15.0).abs() < 0.5);
 }
 

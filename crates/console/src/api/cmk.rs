@@ -10,12 +10,13 @@
 //! on it) or for the lease after its last request, and leaves with `{"op": "leave"}` (the page
 //! sends it as it goes): see [`crate::cmk::Operators`].
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use axum::Json;
-use axum::extract::State;
+use axum::extract::rejection::QueryRejection;
 use axum::extract::ws::{WebSocket, WebSocketUpgrade};
+use axum::extract::{Query, State};
 use axum::http::{HeaderMap, HeaderValue, header};
 use axum::response::{IntoResponse, Response};
 use serde::{Deserialize, Serialize};
@@ -24,16 +25,13 @@ use trajeto_control::access::{LockToken, OperatorId, OperatorToken};
 use trajeto_control::calibration::{Calibration, CalibrationWizard};
 use trajeto_control::selftest::SelfTestOptions;
 use trajeto_control::state::{GripperAction, Jog, Mode, Velocity};
-use trajeto_control::{ControlError, RunItem, RunOptions};
+use trajeto_control::{ControlError, RecordingSummary, RunItem, RunOptions};
 use trajeto_plan::trajectory::Trajectory;
 
 use crate::api::{Body, blocking, same_origin, send};
-use crate::cmk::{Cmk, GamepadSettings, MasterTarget, velocity_from_axes};
+use crate::cmk::{Cmk, EventLine, GamepadSettings, MasterTarget, velocity_from_axes};
 use crate::error::{ApiError, ConsoleError};
 use crate::state::App;
-
-/// A calibration step averages this many samples (one holds a count or two of noise).
-const CALIBRATION_SAMPLES: usize = 25;
 
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -47,13 +45,16 @@ pub struct Join {
 pub struct Joined {
     pub operator: String,
     pub name: String,
+    /// The operator's number: the state's `holder.id` when this operator holds the lock.
+    pub id: OperatorId,
 }
 
 /// `POST /api/cmk/operators`: a new operator (each CMK tab is one).
 pub async fn join(State(app): State<App>, Body(join): Body<Join>) -> Result<Json<Joined>, ApiError> {
     let cmk = app.cmk().map_err(|e| app.fail(e))?;
     let (token, name) = cmk.add_operator(join.name.as_deref()).map_err(|e| app.fail(e))?;
-    Ok(Json(Joined { operator: token.expose().to_string(), name }))
+    let id = cmk.operator(&token).map_err(|e| app.fail(e))?;
+    Ok(Json(Joined { operator: token.expose().to_string(), name, id }))
 }
 
 /// One trajectory of an automatic run.
@@ -169,19 +170,31 @@ pub struct Request {
     pub command: Command,
 }
 
-/// What a command answers: a message for the page, and what it made.
+/// What a command answers: a message for the page (in English: the page words success from
+/// the op it sent and the fields here), and what it made.
 #[derive(Debug, Default, Serialize)]
 pub struct Answer {
     pub message: String,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lock: Option<String>,
+    /// Points recorded.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub points: Option<usize>,
+    /// The file written or read, relative to the root.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub path: Option<String>,
+    /// What a finished MCAP recording holds.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub summary: Option<RecordingSummary>,
 }
 
 impl Answer {
     fn say(message: impl Into<String>) -> Self {
         Self { message: message.into(), ..Self::default() }
+    }
+
+    fn with_path(self, app: &App, path: &Path) -> Self {
+        Self { path: Some(app.shown(path)), ..self }
     }
 }
 
@@ -197,24 +210,9 @@ pub async fn command(State(app): State<App>, Body(request): Body<Request>) -> Re
     let operator = operator.ok_or_else(|| app.fail(ControlError::NotAuthenticated.into()))?;
     cmk.operator(&operator).map_err(|e| app.fail(e))?;
     let lock = request.lock.as_deref().map(LockToken::from_text);
-    let access = cmk.supervisor().access();
     // The panel is async I/O beside the loop; everything else is the supervisor's.
-    match &request.command {
-        Command::Leave => {
-            cmk.leave(&operator).map_err(|e| app.fail(e))?;
-            return Ok(Json(Answer::say("you left")));
-        }
-        Command::Master { target } => {
-            let held = lock.as_ref().ok_or(ControlError::NotHolder).and_then(|l| access.check(l));
-            held.map_err(|e| app.fail(e.into()))?;
-            cmk.master().move_to(target).await.map_err(|e| app.fail(e))?;
-            return Ok(Json(Answer::say("the master moves")));
-        }
-        Command::MasterCut { pressed } => {
-            cmk.master().press_cut(*pressed).await.map_err(|e| app.fail(e))?;
-            return Ok(Json(Answer::say(if *pressed { "master switch pressed" } else { "master switch released" })));
-        }
-        _ => {}
+    if let Some(answer) = panel(cmk, &operator, lock.as_ref(), &request.command).await {
+        return answer.map(Json).map_err(|e| app.fail(e));
     }
     let shared = app.clone();
     let answer = blocking(&app, move || {
@@ -225,15 +223,34 @@ pub async fn command(State(app): State<App>, Body(request): Body<Request>) -> Re
     Ok(Json(answer))
 }
 
-/// A path from the page inside the root, with the extension its file must have.
-fn output(app: &App, path: &str, extension: &str) -> Result<PathBuf, ConsoleError> {
-    let resolved = app.resolve(path)?;
-    if !resolved.extension().is_some_and(|e| e.eq_ignore_ascii_case(extension)) {
-        return Err(ConsoleError::bad_request(format!("this file must be a .{extension}")));
-    }
-    Ok(resolved)
+/// Leaving and the master-arm panel, answered on the server's thread; `None` for the
+/// supervisor's commands.
+async fn panel(
+    cmk: &Cmk,
+    operator: &OperatorToken,
+    lock: Option<&LockToken>,
+    command: &Command,
+) -> Option<Result<Answer, ConsoleError>> {
+    Some(match command {
+        Command::Leave => cmk.leave(operator).map(|()| Answer::say("you left")),
+        Command::Master { target } => {
+            let held = lock.ok_or(ControlError::NotHolder).and_then(|l| cmk.supervisor().access().check(l));
+            match held {
+                Ok(_) => cmk.master().move_to(target).await.map(|()| Answer::say("the master moves")),
+                Err(e) => Err(e.into()),
+            }
+        }
+        Command::MasterCut { pressed } => cmk
+            .master()
+            .press_cut(*pressed)
+            .await
+            .map(|()| Answer::say(if *pressed { "master switch pressed" } else { "master switch released" })),
+        _ => return None,
+    })
 }
 
+/// A supervisor's command, by domain: the lock, motion, runs and tests, recordings, the
+/// calibration.
 fn execute(
     app: &App,
     cmk: &Cmk,
@@ -243,178 +260,214 @@ fn execute(
 ) -> Result<Answer, ConsoleError> {
     let supervisor = cmk.supervisor();
     let access = supervisor.access();
-    let held = || lock.clone().ok_or(ControlError::NotHolder);
-    Ok(match command {
+    let lock = lock.ok_or(ControlError::NotHolder);
+    let held = || lock.as_ref().map_err(|_| ControlError::NotHolder);
+    let done = |message: &str| Ok(Answer::say(message));
+    match command {
         Command::TakeLock => {
             let lock = access.acquire(operator)?;
-            Answer { lock: Some(lock.expose().to_string()), ..Answer::say("you hold the control lock") }
+            Ok(Answer { lock: Some(lock.expose().to_string()), ..Answer::say("you hold the control lock") })
         }
-        Command::Heartbeat => {
-            access.heartbeat(&held()?)?;
-            Answer::default()
-        }
+        Command::Heartbeat => access.heartbeat(held()?).map(|()| Answer::say("heartbeat")).map_err(Into::into),
         Command::ReleaseLock => {
-            access.release(&held()?)?;
-            Answer::say("the control lock is free")
+            access.release(held()?).map(|()| Answer::say("the control lock is free")).map_err(Into::into)
         }
-        Command::SetMode { mode } => {
-            supervisor.set_mode(&held()?, mode)?;
-            Answer::default()
-        }
-        Command::Jog { jog } => {
-            supervisor.jog(&held()?, jog)?;
-            Answer::default()
-        }
+        Command::SetMode { mode } => supervisor
+            .set_mode(held()?, mode)
+            .map(|()| Answer::say(format!("mode {}", mode.name())))
+            .map_err(Into::into),
+        Command::Jog { jog } => supervisor.jog(held()?, jog).map(|()| Answer::say("jogged")).map_err(Into::into),
         Command::Velocity { velocity } => {
-            supervisor.velocity(&held()?, velocity)?;
-            Answer::default()
+            supervisor.velocity(held()?, velocity).map(|()| Answer::say("velocity set")).map_err(Into::into)
         }
         Command::Gamepad { axes, settings } => {
-            supervisor.velocity(&held()?, velocity_from_axes(&axes, &settings)?)?;
-            Answer::default()
+            supervisor.velocity(held()?, velocity_from_axes(&axes, &settings)?)?;
+            done("velocity set")
         }
         Command::Gripper { action } => {
-            supervisor.gripper(&held()?, action)?;
-            Answer::default()
-        }
-        Command::Run { tasks, speed_percent } => {
-            let lock = held()?;
-            if tasks.is_empty() {
-                return Err(ConsoleError::bad_request("the task list is empty"));
-            }
-            let items = tasks
-                .iter()
-                .map(|task| {
-                    let path = app.resolve(&task.path)?;
-                    let trajectory = Trajectory::read_ref_from(app.source().as_ref(), &path)?;
-                    Ok(RunItem::new(app.shown(&path), &trajectory, task.gripper))
-                })
-                .collect::<Result<Vec<_>, ConsoleError>>()?;
-            let n = items.len();
-            supervisor.run(&lock, items, RunOptions { speed_percent })?;
-            Answer::say(format!("running the task list ({n})"))
-        }
-        Command::SelfTest { tolerance_lsb } => {
-            let options = SelfTestOptions {
-                tolerance_lsb: tolerance_lsb.unwrap_or(SelfTestOptions::default().tolerance_lsb),
-                ..SelfTestOptions::default()
-            };
-            if !(options.tolerance_lsb.is_finite() && options.tolerance_lsb > 0.0) {
-                return Err(ConsoleError::bad_request("the tolerance must be above 0 counts"));
-            }
-            supervisor.self_test(&held()?, options)?;
-            cmk.desk().self_test_tolerance_lsb = options.tolerance_lsb;
-            Answer::say("self-test started")
-        }
-        Command::StartRecording { path } => {
-            let path = output(app, &path, "mcap")?;
-            supervisor.start_recording(&held()?, &path)?;
-            cmk.desk().recording = Some(app.shown(&path));
-            Answer::say(format!("recording into {}", app.shown(&path)))
-        }
-        Command::StopRecording => {
-            let summary = supervisor.stop_recording(&held()?)?;
-            cmk.desk().recording = None;
-            let message = format!(
-                "{}: {} states, {} commands, {} faults",
-                app.shown(&summary.path),
-                summary.states,
-                summary.commands,
-                summary.faults
-            );
-            Answer::say(message)
-        }
-        Command::RecordPosition { path } => {
-            let path = output(app, &path, "ref")?;
-            supervisor.record_position(&held()?, &path)?;
-            Answer { points: Some(1), ..Answer::say(format!("position saved in {}", app.shown(&path))) }
-        }
-        Command::RecordPoint { path } => {
-            let path = output(app, &path, "ref")?;
-            let n = supervisor.record_point(&held()?, &path)?;
-            Answer { points: Some(n), ..Answer::say(format!("{n} points in {}", app.shown(&path))) }
-        }
-        Command::RecordTrajectory { path, min_change_deg } => {
-            let path = output(app, &path, "ref")?;
-            supervisor.record_trajectory(&held()?, &path, min_change_deg)?;
-            cmk.desk().trajectory_recording = Some(app.shown(&path));
-            Answer::say(format!("recording the trajectory into {}", app.shown(&path)))
-        }
-        Command::StopTrajectory => {
-            let n = supervisor.stop_trajectory(&held()?)?;
-            let path = cmk.desk().trajectory_recording.take().unwrap_or_default();
-            Answer { points: Some(n), ..Answer::say(format!("{n} points in {path}")) }
+            supervisor.gripper(held()?, action).map(|()| Answer::say("gripper instructed")).map_err(Into::into)
         }
         Command::Acknowledge => {
-            supervisor.acknowledge(&held()?)?;
-            Answer::default()
+            supervisor.acknowledge(held()?).map(|()| Answer::say("stop acknowledged")).map_err(Into::into)
         }
         Command::ResetEmergency => {
-            supervisor.reset_emergency(&held()?)?;
-            Answer::default()
+            supervisor.reset_emergency(held()?).map(|()| Answer::say("emergency stop reset")).map_err(Into::into)
         }
-        Command::CalibrationStart => {
-            access.check(&held()?)?;
-            let mut desk = cmk.desk();
-            desk.wizard = Some(CalibrationWizard::new(cmk.robot(), desk.calibration));
-            Answer::say("calibration started")
+        Command::Run { tasks, speed_percent } => run(app, cmk, held()?, &tasks, speed_percent),
+        Command::SelfTest { tolerance_lsb } => self_test(cmk, held()?, tolerance_lsb),
+        Command::StartRecording { path } => recording::start(app, cmk, held()?, &path),
+        Command::StopRecording => recording::stop(app, cmk, held()?),
+        Command::RecordPosition { path } => recording::position(app, cmk, held()?, &path),
+        Command::RecordPoint { path } => recording::point(app, cmk, held()?, &path),
+        Command::RecordTrajectory { path, min_change_deg } => {
+            recording::trajectory(app, cmk, held()?, &path, min_change_deg)
         }
-        Command::CalibrationRecord => {
-            access.check(&held()?)?;
-            let volts = supervisor.mean_analog_in(CALIBRATION_SAMPLES).ok_or(ControlError::NotRunning)?;
-            let mut desk = cmk.desk();
-            desk.wizard.as_mut().ok_or_else(no_wizard)?.record(&volts)?;
-            Answer::say("recorded")
-        }
-        Command::CalibrationBack => {
-            access.check(&held()?)?;
-            cmk.desk().wizard.as_mut().ok_or_else(no_wizard)?.back();
-            Answer::default()
-        }
-        Command::CalibrationCancel => {
-            access.check(&held()?)?;
-            cmk.desk().wizard = None;
-            Answer::say("calibration cancelled")
-        }
-        Command::CalibrationFinish { path } => {
-            let lock = held()?;
-            let path = output(app, &path, "json")?;
-            let calibration = cmk.desk().wizard.as_ref().ok_or_else(no_wizard)?.finish()?;
-            calibration.save(&path)?;
-            put_in_force(app, cmk, &lock, calibration, &path)?;
-            cmk.desk().wizard = None;
-            Answer::say(format!("calibration saved in {} and in force", app.shown(&path)))
-        }
-        Command::CalibrationLoad { path } => {
-            let lock = held()?;
-            let path = app.resolve(&path)?;
-            let calibration = Calibration::load_from(app.source().as_ref(), &path)?;
-            put_in_force(app, cmk, &lock, calibration, &path)?;
-            Answer::say(format!("calibration from {} in force", app.shown(&path)))
-        }
+        Command::StopTrajectory => recording::stop_trajectory(cmk, held()?),
+        Command::CalibrationStart => calibration::start(cmk, held()?),
+        Command::CalibrationRecord => calibration::record(cmk, held()?),
+        Command::CalibrationBack => calibration::back(cmk, held()?),
+        Command::CalibrationCancel => calibration::cancel(cmk, held()?),
+        Command::CalibrationFinish { path } => calibration::finish(app, cmk, held()?, &path),
+        Command::CalibrationLoad { path } => calibration::load(app, cmk, held()?, &path),
         Command::Master { .. } | Command::MasterCut { .. } | Command::EmergencyStop | Command::Leave => {
-            return Err(ConsoleError::Internal { what: "answered before the supervisor's commands" });
+            Err(ConsoleError::Internal { what: "answered before the supervisor's commands" })
         }
-    })
+    }
 }
 
-fn no_wizard() -> ConsoleError {
-    ConsoleError::bad_request("start the calibration first")
+/// The tasks in automatic mode, read from the root (or the built-in files).
+fn run(app: &App, cmk: &Cmk, lock: &LockToken, tasks: &[TaskItem], speed_percent: f64) -> Result<Answer, ConsoleError> {
+    if !(MIN_SPEED_PERCENT..=100.0).contains(&speed_percent) {
+        return Err(ConsoleError::BadValue { field: "the speed", value: speed_percent, range: "10 to 100 %" });
+    }
+    if tasks.is_empty() {
+        return Err(ConsoleError::BadValue { field: "the task list", value: 0.0, range: "at least one trajectory" });
+    }
+    let items = tasks
+        .iter()
+        .map(|task| {
+            let path = app.resolve(&task.path)?;
+            let trajectory = Trajectory::read_ref_from(app.source().as_ref(), &path)?;
+            Ok(RunItem::new(app.shown(&path), &trajectory, task.gripper))
+        })
+        .collect::<Result<Vec<_>, ConsoleError>>()?;
+    let n = items.len();
+    cmk.supervisor().run(lock, items, RunOptions { speed_percent })?;
+    Ok(Answer::say(format!("running the task list ({n})")))
 }
 
-fn put_in_force(
-    app: &App,
-    cmk: &Cmk,
-    lock: &LockToken,
-    calibration: Calibration,
-    path: &std::path::Path,
-) -> Result<(), ConsoleError> {
-    cmk.supervisor().set_calibration(lock, calibration)?;
-    let mut desk = cmk.desk();
-    desk.calibration = calibration;
-    desk.calibration_file = Some(app.shown(path));
-    Ok(())
+/// The hardware self-test, with the page's tolerance or the default one.
+fn self_test(cmk: &Cmk, lock: &LockToken, tolerance_lsb: Option<f64>) -> Result<Answer, ConsoleError> {
+    let defaults = SelfTestOptions::default();
+    let options = SelfTestOptions { tolerance_lsb: tolerance_lsb.unwrap_or(defaults.tolerance_lsb), ..defaults };
+    cmk.supervisor().self_test(lock, options)?;
+    cmk.desk().self_test_tolerance_lsb = options.tolerance_lsb;
+    Ok(Answer::say("self-test started"))
 }
+
+/// The recordings: MCAP, and positions, points and trajectories as `.ref` files.
+mod recording {
+    use super::*;
+
+    pub fn start(app: &App, cmk: &Cmk, lock: &LockToken, path: &str) -> Result<Answer, ConsoleError> {
+        let path = app.output(path, "mcap")?;
+        cmk.supervisor().start_recording(lock, &path)?;
+        cmk.desk().recording = Some(app.shown(&path));
+        Ok(Answer::say(format!("recording into {}", app.shown(&path))).with_path(app, &path))
+    }
+
+    pub fn stop(app: &App, cmk: &Cmk, lock: &LockToken) -> Result<Answer, ConsoleError> {
+        let summary = cmk.supervisor().stop_recording(lock)?;
+        cmk.desk().recording = None;
+        let shown = app.shown(&summary.path);
+        let message =
+            format!("{shown}: {} states, {} commands, {} faults", summary.states, summary.commands, summary.faults);
+        let summary = RecordingSummary { path: PathBuf::from(&shown), ..summary };
+        Ok(Answer { path: Some(shown), summary: Some(summary), ..Answer::say(message) })
+    }
+
+    pub fn position(app: &App, cmk: &Cmk, lock: &LockToken, path: &str) -> Result<Answer, ConsoleError> {
+        let path = app.output(path, "ref")?;
+        cmk.supervisor().record_position(lock, &path)?;
+        let answer = Answer::say(format!("position saved in {}", app.shown(&path))).with_path(app, &path);
+        Ok(Answer { points: Some(1), ..answer })
+    }
+
+    pub fn point(app: &App, cmk: &Cmk, lock: &LockToken, path: &str) -> Result<Answer, ConsoleError> {
+        let path = app.output(path, "ref")?;
+        let n = cmk.supervisor().record_point(lock, &path)?;
+        let answer = Answer::say(format!("{n} points in {}", app.shown(&path))).with_path(app, &path);
+        Ok(Answer { points: Some(n), ..answer })
+    }
+
+    pub fn trajectory(
+        app: &App,
+        cmk: &Cmk,
+        lock: &LockToken,
+        path: &str,
+        min_change_deg: f64,
+    ) -> Result<Answer, ConsoleError> {
+        let path = app.output(path, "ref")?;
+        cmk.supervisor().record_trajectory(lock, &path, min_change_deg)?;
+        cmk.desk().trajectory_recording = Some(app.shown(&path));
+        Ok(Answer::say(format!("recording the trajectory into {}", app.shown(&path))).with_path(app, &path))
+    }
+
+    pub fn stop_trajectory(cmk: &Cmk, lock: &LockToken) -> Result<Answer, ConsoleError> {
+        let n = cmk.supervisor().stop_trajectory(lock)?;
+        let path = cmk.desk().trajectory_recording.take().unwrap_or_default();
+        Ok(Answer { points: Some(n), path: Some(path.clone()), ..Answer::say(format!("{n} points in {path}")) })
+    }
+}
+
+/// The guided calibration (the console keeps the wizard), and calibrations saved and loaded.
+mod calibration {
+    use super::*;
+
+    /// A calibration step averages this many samples (one holds a count or two of noise).
+    const SAMPLES: usize = 25;
+
+    pub fn start(cmk: &Cmk, lock: &LockToken) -> Result<Answer, ConsoleError> {
+        cmk.supervisor().access().check(lock)?;
+        let mut desk = cmk.desk();
+        desk.wizard = Some(CalibrationWizard::new(cmk.robot(), desk.calibration));
+        Ok(Answer::say("calibration started"))
+    }
+
+    pub fn record(cmk: &Cmk, lock: &LockToken) -> Result<Answer, ConsoleError> {
+        cmk.supervisor().access().check(lock)?;
+        let volts = cmk.supervisor().mean_analog_in(SAMPLES).ok_or(ControlError::NotRunning)?;
+        cmk.desk().wizard.as_mut().ok_or(ConsoleError::NoWizard)?.record(&volts)?;
+        Ok(Answer::say("recorded"))
+    }
+
+    pub fn back(cmk: &Cmk, lock: &LockToken) -> Result<Answer, ConsoleError> {
+        cmk.supervisor().access().check(lock)?;
+        cmk.desk().wizard.as_mut().ok_or(ConsoleError::NoWizard)?.back();
+        Ok(Answer::say("back one step"))
+    }
+
+    pub fn cancel(cmk: &Cmk, lock: &LockToken) -> Result<Answer, ConsoleError> {
+        cmk.supervisor().access().check(lock)?;
+        cmk.desk().wizard = None;
+        Ok(Answer::say("calibration cancelled"))
+    }
+
+    /// Computes the calibration, saves it as JSON and puts it in force.
+    pub fn finish(app: &App, cmk: &Cmk, lock: &LockToken, path: &str) -> Result<Answer, ConsoleError> {
+        let path = app.output(path, "json")?;
+        let calibration = cmk.desk().wizard.as_ref().ok_or(ConsoleError::NoWizard)?.finish()?;
+        calibration.save(&path)?;
+        put_in_force(app, cmk, lock, calibration, &path)?;
+        cmk.desk().wizard = None;
+        Ok(Answer::say(format!("calibration saved in {} and in force", app.shown(&path))).with_path(app, &path))
+    }
+
+    /// Loads a saved calibration and puts it in force.
+    pub fn load(app: &App, cmk: &Cmk, lock: &LockToken, path: &str) -> Result<Answer, ConsoleError> {
+        let path = app.resolve(path)?;
+        let calibration = Calibration::load_from(app.source().as_ref(), &path)?;
+        put_in_force(app, cmk, lock, calibration, &path)?;
+        Ok(Answer::say(format!("calibration from {} in force", app.shown(&path))).with_path(app, &path))
+    }
+
+    fn put_in_force(
+        app: &App,
+        cmk: &Cmk,
+        lock: &LockToken,
+        calibration: Calibration,
+        path: &Path,
+    ) -> Result<(), ConsoleError> {
+        cmk.supervisor().set_calibration(lock, calibration)?;
+        let mut desk = cmk.desk();
+        desk.calibration = calibration;
+        desk.calibration_file = Some(app.shown(path));
+        Ok(())
+    }
+}
+
+/// Slowest run speed, % of the timed speed: slower looks like a stuck arm.
+const MIN_SPEED_PERCENT: f64 = 10.0;
 
 /// `GET /api/cmk/state`: the latest state, once.
 pub async fn state(State(app): State<App>) -> Result<Response, ApiError> {
@@ -423,6 +476,31 @@ pub async fn state(State(app): State<App>) -> Result<Response, ApiError> {
     let mut response = text.to_string().into_response();
     response.headers_mut().insert(header::CONTENT_TYPE, HeaderValue::from_static("application/json"));
     Ok(response)
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EventsAfter {
+    /// Events numbered after this one (0: every kept event).
+    #[serde(default)]
+    pub after: u64,
+}
+
+#[derive(Debug, Serialize)]
+pub struct Events {
+    /// Oldest first.
+    pub events: Vec<EventLine>,
+}
+
+/// `GET /api/cmk/events?after=SEQ`: the kept events numbered after `SEQ` (a page's backlog,
+/// or the ones it missed between two states).
+pub async fn events(
+    State(app): State<App>,
+    query: Result<Query<EventsAfter>, QueryRejection>,
+) -> Result<Json<Events>, ApiError> {
+    let Query(query) = query.map_err(|e| app.fail(ConsoleError::BadJson { detail: e.body_text() }))?;
+    let cmk = app.cmk().map_err(|e| app.fail(e))?;
+    Ok(Json(Events { events: cmk.desk().events_after(query.after) }))
 }
 
 /// `GET /api/cmk/ws`: the state as it changes (at most 20 a second). The page's own origin

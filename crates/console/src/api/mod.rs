@@ -27,7 +27,7 @@ impl<T: DeserializeOwned> FromRequest<App> for Body<T> {
     async fn from_request(request: Request, app: &App) -> Result<Self, ApiError> {
         match axum::Json::<T>::from_request(request, app).await {
             Ok(axum::Json(value)) => Ok(Body(value)),
-            Err(rejection) => Err(app.fail(ConsoleError::BadJson { message: rejection.body_text() })),
+            Err(rejection) => Err(app.fail(ConsoleError::BadJson { detail: rejection.body_text() })),
         }
     }
 }

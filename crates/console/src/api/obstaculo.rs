@@ -121,7 +121,7 @@ fn validate(cell: &Cell) -> Result<(), ConsoleError> {
             ObjectKind::Group(children) => children.iter().try_for_each(|c| walk(c, &at, count))?,
         }
         if *count > MAX_PARTS {
-            return Err(ConsoleError::bad_request(format!("a scene has at most {MAX_PARTS} primitives")));
+            return Err(ConsoleError::TooManyParts { limit: MAX_PARTS });
         }
         Ok(())
     }
@@ -151,8 +151,10 @@ pub struct SavedFiles {
 /// Writes `object`'s definition files in `dir`, every one of them inside the root.
 fn save_object(app: &App, object: &Object, dir: &Path) -> Result<Vec<String>, ConsoleError> {
     let dir = app.resolve_path(dir)?;
-    let names: Vec<PathBuf> =
-        def_paths(object, &dir).iter().map(|(path, _)| app.resolve_path(path)).collect::<Result<_, _>>()?;
+    let names: Vec<PathBuf> = def_paths(object, &dir)
+        .iter()
+        .map(|(path, _)| app.resolve_path(path).and_then(|p| app.writable(p)))
+        .collect::<Result<_, _>>()?;
     write_def(object, &dir)?;
     Ok(names.iter().map(|p| app.shown(p)).collect())
 }
@@ -169,7 +171,8 @@ pub async fn save(State(app): State<App>, Body(request): Body<EditedScene>) -> R
             let dir = trajeto_io::parent_dir(&path).to_path_buf();
             let mut files = Vec::new();
             if is_def(&path) {
-                let top = request.cell.objects.first().ok_or(ConsoleError::bad_request("the scene is empty"))?;
+                let empty = ConsoleError::BadValue { field: "the scene's objects", value: 0.0, range: "at least 1" };
+                let top = request.cell.objects.first().ok_or(empty)?;
                 files.extend(save_object(&shared, &top.object, &dir)?);
             } else {
                 for o in request.cell.objects.iter().filter(|o| is_def(&o.object.provenance.file)) {

@@ -16,7 +16,7 @@ use trajeto_sim::{JogState, Session};
 
 use crate::api::{Body, blocking, same_origin, send};
 use crate::error::{ApiError, ConsoleError};
-use crate::state::App;
+use crate::state::{App, with_extension};
 use crate::tabs::{Changes, Tab};
 
 /// What a new tab opens.
@@ -200,8 +200,11 @@ fn apply(
         Command::Undo => session.undo().map(|()| Changes::TRAJECTORY)?,
         Command::Redo => session.redo().map(|()| Changes::TRAJECTORY)?,
         Command::SetTool { flange_to_tcp } => {
-            if flange_to_tcp.iter().any(|v| !v.is_finite() || v.abs() > trajeto_kin::MAX_COORDINATE_MM) {
-                return Err(ConsoleError::bad_request("the tool offset needs six finite numbers within ±1e6"));
+            if let Some(&value) =
+                flange_to_tcp.iter().find(|v| !v.is_finite() || v.abs() > trajeto_kin::MAX_COORDINATE_MM)
+            {
+                let (field, range) = ("the tool offset", "finite, within ±1e6");
+                return Err(ConsoleError::BadValue { field, value, range });
             }
             session.set_tool_offset(Pose::from_array(flange_to_tcp));
             Changes::ALL
@@ -218,16 +221,20 @@ fn apply(
             });
             let check = session.check_all(&mut job)?;
             if let Some(stop) = check.stopped {
-                return Err(ConsoleError::bad_request(format!("the check stopped: {stop}")));
+                let points = session.trajectory().len();
+                return Err(ConsoleError::JobStopped { job: "check", points, reason: stop.to_string() });
             }
             Changes::TRAJECTORY
         }
         Command::Save { path, overwrite } => {
-            let target = path.map(|p| app.resolve(&p)).transpose()?;
-            if let Some(t) = &target
-                && !t.extension().is_some_and(|e| e.eq_ignore_ascii_case("ref"))
-            {
-                return Err(ConsoleError::bad_request("a trajectory is saved as a .ref file"));
+            let target = path.map(|p| app.resolve(&p).and_then(|t| with_extension(app, t, "ref"))).transpose()?;
+            if let Some(t) = target.as_deref().or(session.path()) {
+                app.writable(t.to_path_buf())?;
+            }
+            // Saving as another file that exists asks first; saving back where it came from
+            // asks only when the file changed on disk meanwhile.
+            if let Some(t) = target.as_deref().filter(|t| Some(*t) != session.path() && t.is_file() && !overwrite) {
+                return Err(ConsoleError::Exists { path: app.shown(t) });
             }
             let saved = session.save(target.as_deref(), overwrite)?;
             return Ok((Changes::STATE, Some(app.shown(&saved))));

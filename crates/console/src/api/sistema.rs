@@ -44,8 +44,9 @@ pub async fn info(State(app): State<App>) -> Json<Info> {
     })
 }
 
-/// `GET /api/files`: trajectories, tasks, cells and definitions under the root.
+/// `GET /api/files`: trajectories, tasks, cells and definitions under the root, and the
+/// built-in ones the root does not have.
 pub async fn files(State(app): State<App>) -> Result<Json<Vec<Listed>>, ApiError> {
     let shared = app.clone();
-    Ok(Json(blocking(&app, move || Ok(list(shared.source().as_ref(), shared.root()))).await?))
+    Ok(Json(blocking(&app, move || Ok(list(shared.source().as_ref(), shared.root(), &shared.built_in()))).await?))
 }

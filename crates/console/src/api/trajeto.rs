@@ -24,7 +24,7 @@ use trajeto_sim::Session;
 
 use crate::api::{Body, blocking};
 use crate::error::{ApiError, ConsoleError};
-use crate::state::App;
+use crate::state::{App, with_extension};
 use crate::tabs::Changes;
 
 /// TOML's value as JSON: non-finite floats as strings, dates as strings.
@@ -50,7 +50,10 @@ fn to_json(value: &Toml) -> Json_ {
 /// JSON back to TOML: `"inf"`, `"-inf"` and `"nan"` become floats, `null` is refused.
 fn to_toml(value: &Json_) -> Result<Toml, ConsoleError> {
     Ok(match value {
-        Json_::Null => return Err(ConsoleError::bad_request("a task has no empty values: remove the key instead")),
+        Json_::Null => {
+            let problem = "a task has no empty values: remove the key instead".into();
+            return Err(ConsoleError::NotATask { problem });
+        }
         Json_::Bool(b) => Toml::Boolean(*b),
         Json_::Number(n) => match n.as_i64() {
             Some(i) => Toml::Integer(i),
@@ -71,7 +74,7 @@ fn to_toml(value: &Json_) -> Result<Toml, ConsoleError> {
 
 /// The TOML text of a task from the page.
 fn task_text(task: &Json_) -> Result<String, ConsoleError> {
-    toml::to_string(&to_toml(task)?).map_err(|e| ConsoleError::bad_request(format!("not a task: {e}")))
+    toml::to_string(&to_toml(task)?).map_err(|e| ConsoleError::NotATask { problem: e.to_string() })
 }
 
 /// A task file, as written (relative paths as they are).
@@ -89,10 +92,7 @@ pub struct FileRequest {
 
 fn toml_file(app: &App, path: &str) -> Result<PathBuf, ConsoleError> {
     let path = app.resolve(path)?;
-    if !path.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml")) {
-        return Err(ConsoleError::bad_request("a task is a .toml file"));
-    }
-    Ok(path)
+    with_extension(app, path, "toml")
 }
 
 /// `POST /api/task/load`.
@@ -103,7 +103,7 @@ pub async fn load(State(app): State<App>, Body(request): Body<FileRequest>) -> R
             let path = toml_file(&shared, &request.path)?;
             let text = decode_utf8(shared.source().read(&path, TEXT_FILE_LIMIT)?, &path)?;
             let task = Task::from_toml_str(&text, &path.display().to_string())?;
-            let value = Toml::try_from(&task).map_err(|e| ConsoleError::bad_request(format!("not a task: {e}")))?;
+            let value = Toml::try_from(&task).map_err(|e| ConsoleError::NotATask { problem: e.to_string() })?;
             Ok(LoadedTask { path: shared.shown(&path), task: to_json(&value) })
         })
         .await?,
@@ -138,6 +138,7 @@ pub async fn save(State(app): State<App>, Body(request): Body<TaskRequest>) -> R
     Ok(Json(
         blocking(&app, move || {
             let (path, text, _, _) = read_task(&shared, &request)?;
+            let path = shared.writable(path)?;
             write_atomically(&path, |w| w.write_all(text.as_bytes()))?;
             Ok(Saved { path: shared.shown(&path) })
         })
@@ -178,10 +179,8 @@ pub async fn plan(
             let planned = plan_task(&project, &task, &PlanSettings::default(), &name, &mut job)?;
             drop(job);
             if let Some(stop) = planned.plan.stopped {
-                return Err(ConsoleError::bad_request(format!(
-                    "planning stopped after {} points: {stop}",
-                    planned.plan.points.len()
-                )));
+                let (points, reason) = (planned.plan.points.len(), stop.to_string());
+                return Err(ConsoleError::JobStopped { job: "plan", points, reason });
             }
             let points = planned.trajectory.len();
             let mut session = tab.session();
@@ -224,11 +223,7 @@ pub struct Derived {
 }
 
 fn ref_file(app: &App, path: &str) -> Result<PathBuf, ConsoleError> {
-    let path = app.resolve(path)?;
-    if !path.extension().is_some_and(|e| e.eq_ignore_ascii_case("ref")) {
-        return Err(ConsoleError::bad_request(format!("{}: a trajectory is a .ref file", app.shown(&path))));
-    }
-    Ok(path)
+    with_extension(app, app.resolve(path)?, "ref")
 }
 
 fn read_ref(app: &App, path: &Path) -> Result<Trajectory, ConsoleError> {
@@ -240,7 +235,7 @@ pub async fn interp(State(app): State<App>, Body(request): Body<InterpRequest>) 
     let shared = app.clone();
     Ok(Json(
         blocking(&app, move || {
-            let (via_path, output) = (ref_file(&shared, &request.via)?, ref_file(&shared, &request.output)?);
+            let (via_path, output) = (ref_file(&shared, &request.via)?, shared.output(&request.output, "ref")?);
             let via = read_ref(&shared, &via_path)?;
             let options = InterpOptions {
                 speed: request.speed,
@@ -278,10 +273,11 @@ pub async fn join_files(State(app): State<App>, Body(request): Body<JoinRequest>
     Ok(Json(
         blocking(&app, move || {
             if request.parts.is_empty() || request.parts.len() > MAX_PARTS {
-                return Err(ConsoleError::bad_request("join takes from 1 to 100 trajectories"));
+                let (field, value, range) = ("the trajectories joined", request.parts.len() as f64, "1 to 100");
+                return Err(ConsoleError::BadValue { field, value, range });
             }
             let paths: Vec<PathBuf> = request.parts.iter().map(|p| ref_file(&shared, p)).collect::<Result<_, _>>()?;
-            let output = ref_file(&shared, &request.output)?;
+            let output = shared.output(&request.output, "ref")?;
             let parts: Vec<Trajectory> = paths.iter().map(|p| read_ref(&shared, p)).collect::<Result<_, _>>()?;
             let joined = join(&parts.iter().collect::<Vec<_>>()).map_err(trajeto_plan::PlanError::from)?;
             let points = joined.len();

@@ -7,6 +7,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use serde::Serialize;
+use serde_json::json;
 use tokio::sync::watch;
 use trajeto_control::access::Holder;
 use trajeto_control::calibration::CalibrationStep;
@@ -21,6 +22,9 @@ use crate::tabs::lock;
 
 /// Between two state messages.
 const PERIOD: Duration = Duration::from_millis(50);
+
+/// Events each state message carries, the newest.
+const EVENTS_SENT: usize = 32;
 
 /// The stop in force, as the pages show it.
 #[derive(Debug, Serialize)]
@@ -90,7 +94,10 @@ struct View<'a> {
     /// The arm's joint limits, deg: the master panel's sliders' ends.
     limits_deg: [[f64; 2]; trajeto_kin::DOF],
     animation: Option<AnimationView>,
-    events: &'a std::collections::VecDeque<EventLine>,
+    /// The newest [`EVENTS_SENT`] events, oldest first (the rest: `GET /api/cmk/events`).
+    events: Vec<&'a EventLine>,
+    /// The newest event's number: a page that missed some fetches them.
+    events_last_seq: u64,
     self_test: Option<&'a SelfTestReport>,
     self_test_tolerance_lsb: f64,
     run: Option<&'a RunSummary>,
@@ -100,22 +107,67 @@ struct View<'a> {
     master_panel: Option<bool>,
 }
 
-/// What an event says to the operator, and whether it is an alarm.
-fn describe(event: &Event) -> (String, bool) {
-    match event {
-        Event::ModeChanged { from, to } => (format!("mode {} → {}", name(*from), name(*to)), false),
-        Event::Stopped { stop } => (format!("stopped: {}", stop.reason), true),
-        Event::StopCleared => ("stop cleared".into(), false),
-        Event::Refused { command, reason } => (format!("{command} refused: {reason}"), true),
-        Event::RunFinished { summary } => match summary.end.reason() {
-            None => (format!("run completed: {} points in {:.1} s", summary.points, summary.duration_s), false),
-            Some(reason) => (format!("run ended: {reason}"), true),
-        },
-        Event::SelfTestFinished { report } => {
-            (if report.ok { "self-test passed" } else { "self-test FAILED" }.into(), !report.ok)
+/// The tag serde gives `value` under `tag` (a stop's reason, a fault, a run's end).
+fn tag(value: &impl Serialize, tag: &str) -> serde_json::Value {
+    serde_json::to_value(value).ok().and_then(|v| v.get(tag).cloned()).unwrap_or_default()
+}
+
+/// An event as a line of the pages' list (numbered when kept): its kind and params for the
+/// page to word, its English text, and whether it is an alarm.
+fn describe(event: &TimedEvent) -> EventLine {
+    let line =
+        |kind, params, text: String, alarm| EventLine { seq: 0, time_s: event.time_s, kind, params, text, alarm };
+    match &event.event {
+        Event::ModeChanged { from, to } => line(
+            "mode_changed",
+            json!({ "from": from.name(), "to": to.name() }),
+            format!("mode {} → {}", name(*from), name(*to)),
+            false,
+        ),
+        Event::Stopped { stop } => {
+            let text = stop.reason.to_string();
+            line(
+                "stopped",
+                json!({ "reason": tag(&stop.reason, "reason"), "text": text }),
+                format!("stopped: {text}"),
+                true,
+            )
         }
-        Event::Unreachable => ("the tool cannot reach that: the step was not taken".into(), true),
-        Event::ChannelFault { channel, .. } => (format!("{channel} reads badly; the arm goes on"), true),
+        Event::StopCleared => line("stop_cleared", json!({}), "stop cleared".into(), false),
+        Event::Refused { command, reason } => line(
+            "refused",
+            json!({ "command": command, "reason_kind": reason.id() }),
+            format!("{command} refused: {reason}"),
+            true,
+        ),
+        Event::RunFinished { summary } => {
+            let params =
+                json!({ "end": tag(&summary.end, "end"), "points": summary.points, "duration_s": summary.duration_s });
+            match summary.end.reason() {
+                None => line(
+                    "run_finished",
+                    params,
+                    format!("run completed: {} points in {:.1} s", summary.points, summary.duration_s),
+                    false,
+                ),
+                Some(reason) => line("run_finished", params, format!("run ended: {reason}"), true),
+            }
+        }
+        Event::SelfTestFinished { report } => line(
+            "self_test_finished",
+            json!({ "ok": report.ok }),
+            if report.ok { "self-test passed" } else { "self-test FAILED" }.into(),
+            !report.ok,
+        ),
+        Event::Unreachable => {
+            line("unreachable", json!({}), "the tool cannot reach that: the step was not taken".into(), true)
+        }
+        Event::ChannelFault { channel, fault } => line(
+            "channel_fault",
+            json!({ "channel": channel.0, "joint": channel.signal(), "fault": tag(fault, "fault") }),
+            format!("{channel} reads badly; the arm goes on"),
+            true,
+        ),
     }
 }
 
@@ -138,8 +190,7 @@ fn note(desk: &mut Desk, event: &TimedEvent) {
         Event::RunFinished { summary } => desk.run = Some(*summary),
         _ => {}
     }
-    let (text, alarm) = describe(&event.event);
-    desk.note(EventLine { time_s: event.time_s, text, alarm });
+    desk.note(describe(event));
 }
 
 fn encode(supervisor: &Supervisor, desk: &Desk, names: &Names) -> Arc<str> {
@@ -174,14 +225,10 @@ fn encode(supervisor: &Supervisor, desk: &Desk, names: &Names) -> Arc<str> {
             master_cut: bit(s.digital_in, di::MASTER_PRESSURE_CUT),
         }),
         ad_range_v: AD_RANGE.bounds_v(),
-        limits_deg: supervisor
-            .project()
-            .robot()
-            .joints()
-            .each_ref()
-            .map(|j| [j.min_rad, j.max_rad].map(f64::to_degrees)),
+        limits_deg: super::limits_deg(supervisor.project().robot()),
         animation: supervisor.animation().map(|a| AnimationView { joints_deg: a.joints_deg, tcp: a.tcp }),
-        events: &desk.events,
+        events: desk.events.iter().skip(desk.events.len().saturating_sub(EVENTS_SENT)).collect(),
+        events_last_seq: desk.events_last_seq,
         self_test: desk.self_test.as_ref(),
         self_test_tolerance_lsb: desk.self_test_tolerance_lsb,
         run: desk.run.as_ref(),

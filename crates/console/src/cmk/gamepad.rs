@@ -3,7 +3,7 @@
 //! so that the deadband and the scale live in one place.
 
 use serde::Deserialize;
-use trajeto_control::state::Velocity;
+use trajeto_control::state::{MAX_ANGULAR_DEG_S, MAX_LINEAR_MM_S, Velocity};
 use trajeto_sim::JogFrame;
 
 use crate::error::ConsoleError;
@@ -11,15 +11,18 @@ use crate::error::ConsoleError;
 /// Most axes a gamepad reports.
 const MAX_AXES: usize = 8;
 
+/// Widest deadband: a wider one leaves no stick travel.
+const MAX_DEADBAND: f64 = 0.9;
+
 /// How the sticks become a velocity.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct GamepadSettings {
-    /// A stick nearer its centre than this counts as centred (worn sticks rest off it).
-    /// Default 0.15.
+    /// A stick nearer its centre than this counts as centred (worn sticks rest off it):
+    /// 0 … 0.9. Default 0.15.
     pub deadband: f64,
-    /// A stick at its end asks for this much, mm/s and deg/s. Defaults 100 and 20 (the
-    /// supervisor clamps to its own top speeds).
+    /// A stick at its end asks for this much, mm/s and deg/s: above 0 and at most 500 and 90.
+    /// Defaults 100 and 20.
     pub linear_mm_s: f64,
     pub angular_deg_s: f64,
     pub frame: JogFrame,
@@ -41,18 +44,21 @@ fn shaped(value: f64, deadband: f64) -> f64 {
 /// stick z (up is +z) and φ (about z); a fifth and sixth axis, where there are, ψ and θ.
 pub fn velocity_from_axes(axes: &[f64], settings: &GamepadSettings) -> Result<Velocity, ConsoleError> {
     let s = settings;
-    let settings_ok = (0.0..0.95).contains(&s.deadband)
-        && s.linear_mm_s.is_finite()
-        && s.linear_mm_s >= 0.0
-        && s.angular_deg_s.is_finite()
-        && s.angular_deg_s >= 0.0;
-    if !settings_ok {
-        return Err(ConsoleError::bad_request(
-            "gamepad: the deadband must be in 0 … 0.95 and the scales finite and not negative",
-        ));
+    let bad = |field, value, range| Err(ConsoleError::BadValue { field, value, range });
+    if !(0.0..=MAX_DEADBAND).contains(&s.deadband) {
+        return bad("the gamepad's deadband", s.deadband, "0 to 0.9");
     }
-    if axes.len() > MAX_AXES || axes.iter().any(|a| !a.is_finite()) {
-        return Err(ConsoleError::bad_request(format!("gamepad: at most {MAX_AXES} finite axes")));
+    if !(s.linear_mm_s > 0.0 && s.linear_mm_s <= MAX_LINEAR_MM_S) {
+        return bad("the gamepad's linear scale", s.linear_mm_s, "above 0 and at most 500 mm/s");
+    }
+    if !(s.angular_deg_s > 0.0 && s.angular_deg_s <= MAX_ANGULAR_DEG_S) {
+        return bad("the gamepad's angular scale", s.angular_deg_s, "above 0 and at most 90°/s");
+    }
+    if axes.len() > MAX_AXES {
+        return bad("the gamepad's axes", axes.len() as f64, "at most 8");
+    }
+    if let Some(&value) = axes.iter().find(|a| !a.is_finite()) {
+        return bad("a gamepad axis", value, "a finite number");
     }
     let axis = |i: usize| shaped(axes.get(i).copied().unwrap_or(0.0), s.deadband);
     Ok(Velocity {

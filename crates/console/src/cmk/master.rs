@@ -28,15 +28,21 @@ pub struct MasterTarget {
 }
 
 impl MasterTarget {
-    /// The eight registers: hundredths of a degree or of a percent, as signed 16-bit words.
-    fn words(&self) -> Result<Vec<u16>, ConsoleError> {
-        let joints_ok = self.joints_deg.iter().all(|q| q.is_finite() && q.abs() <= 327.0);
-        let gripper_ok = (0.0..=100.0).contains(&self.gripper_percent);
-        let knob_ok = (-100.0..=100.0).contains(&self.knob_percent);
-        if !(joints_ok && gripper_ok && knob_ok) {
-            return Err(ConsoleError::bad_request(
-                "the master's joints must be within ±327°, its gripper 0 … 100 % and its knob −100 … 100 %",
-            ));
+    /// The eight registers: hundredths of a degree or of a percent, as signed 16-bit words;
+    /// joints within `limits_deg` (the arm's, which the master copies), the gripper 0 … 100 %,
+    /// the knob −100 … 100 %.
+    fn words(&self, limits_deg: &[[f64; 2]; DOF]) -> Result<Vec<u16>, ConsoleError> {
+        let bad = |field, value, range| Err(ConsoleError::BadValue { field, value, range });
+        if let Some((&value, _)) =
+            self.joints_deg.iter().zip(limits_deg).find(|(q, [min, max])| !(*min..=*max).contains(*q))
+        {
+            return bad("a master joint", value, "within the arm's joint limits");
+        }
+        if !(0.0..=100.0).contains(&self.gripper_percent) {
+            return bad("the master's gripper", self.gripper_percent, "0 to 100 %");
+        }
+        if !(-100.0..=100.0).contains(&self.knob_percent) {
+            return bad("the master's knob", self.knob_percent, "-100 to 100 %");
         }
         let hundredths = |v: f64| ((v * 100.0).round() as i16) as u16;
         let mut words: Vec<u16> = self.joints_deg.iter().map(|q| hundredths(*q)).collect();
@@ -51,17 +57,18 @@ impl MasterTarget {
 pub struct MasterPanel {
     address: SocketAddr,
     timeout: Duration,
+    /// The arm's joint limits, deg (the master's targets stay within them).
+    limits_deg: [[f64; 2]; DOF],
 }
 
-const NO_ANSWER: ConsoleError = ConsoleError::MasterPanel { problem: "the device did not answer" };
-const NOT_A_RIG: ConsoleError =
-    ConsoleError::MasterPanel { problem: "the device is not the virtual rig: move the real master by hand" };
+const NO_ANSWER: ConsoleError = ConsoleError::MasterNoAnswer;
+const NOT_A_RIG: ConsoleError = ConsoleError::MasterNotRig;
 
 impl MasterPanel {
     /// The device at `address`, each request within `timeout` (and never less than a second:
     /// the panel is a hand's control, not in the loop, and a busy machine should not fail it).
-    pub fn new(address: SocketAddr, timeout: Duration) -> Self {
-        Self { address, timeout: timeout.max(Duration::from_secs(1)) }
+    pub fn new(address: SocketAddr, timeout: Duration, limits_deg: [[f64; 2]; DOF]) -> Self {
+        Self { address, timeout: timeout.max(Duration::from_secs(1)), limits_deg }
     }
 
     async fn within<T>(
@@ -92,7 +99,7 @@ impl MasterPanel {
 
     /// Sends the master towards `target`.
     pub async fn move_to(&self, target: &MasterTarget) -> Result<(), ConsoleError> {
-        let words = target.words()?;
+        let words = target.words(&self.limits_deg)?;
         let mut context = self.connect().await?;
         self.within(context.write_multiple_registers(rig::MASTER_TARGETS.0, &words)).await
     }
@@ -110,9 +117,10 @@ mod tests {
 
     #[test]
     fn targets_become_signed_hundredths_and_bad_ones_are_refused() {
+        let limits = [[-327.0, 327.0]; DOF];
         let target =
             MasterTarget { joints_deg: [10.0, -0.5, 0.0, 0.0, 0.0, 327.0], gripper_percent: 50.0, knob_percent: -1.0 };
-        let words = target.words().unwrap();
+        let words = target.words(&limits).unwrap();
         assert_eq!(words, vec![1000, (-50i16) as u16, 0, 0, 0, 32700, 5000, (-100i16) as u16]);
         for bad in [
             MasterTarget { joints_deg: [400.0; DOF], ..target },
@@ -120,7 +128,9 @@ mod tests {
             MasterTarget { gripper_percent: 101.0, ..target },
             MasterTarget { knob_percent: f64::NAN, ..target },
         ] {
-            assert!(bad.words().is_err(), "{bad:?}");
+            assert!(bad.words(&limits).is_err(), "{bad:?}");
         }
+        // Beyond the arm's own limits: refused, not clamped.
+        assert!(target.words(&[[-90.0, 90.0]; DOF]).is_err());
     }
 }

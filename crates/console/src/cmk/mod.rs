@@ -46,14 +46,21 @@ const ROBOT: &str = "kraft";
 /// Longest an operator's name may be, characters.
 const MAX_NAME_CHARS: usize = 40;
 
-/// Events the pages list, newest last.
-const EVENTS_KEPT: usize = 12;
+/// Events kept for the pages (`GET /api/cmk/events`), newest last.
+pub const EVENTS_KEPT: usize = 1000;
 
 /// One line of the pages' event list.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct EventLine {
+    /// 1 for the first event of the run, one more for each next.
+    pub seq: u64,
     /// Since the controller started, s.
     pub time_s: f64,
+    /// `mode_changed`, `stopped`, `stop_cleared`, `refused`, `run_finished`,
+    /// `self_test_finished`, `unreachable` or `channel_fault` (README, "CMK events").
+    pub kind: &'static str,
+    pub params: serde_json::Value,
+    /// In English.
     pub text: String,
     /// A stop, or a refusal: the page shows it in red.
     pub alarm: bool,
@@ -63,6 +70,8 @@ pub struct EventLine {
 #[derive(Debug)]
 pub struct Desk {
     pub events: VecDeque<EventLine>,
+    /// The number of the newest event (0 before the first).
+    pub events_last_seq: u64,
     pub self_test: Option<SelfTestReport>,
     /// The tolerance the last self-test was run with, A/D counts.
     pub self_test_tolerance_lsb: f64,
@@ -81,11 +90,19 @@ pub struct Desk {
 }
 
 impl Desk {
-    pub fn note(&mut self, line: EventLine) {
+    /// Keeps `line` (numbered next), forgetting the oldest beyond [`EVENTS_KEPT`].
+    pub fn note(&mut self, mut line: EventLine) {
         if self.events.len() == EVENTS_KEPT {
             self.events.pop_front();
         }
+        self.events_last_seq += 1;
+        line.seq = self.events_last_seq;
         self.events.push_back(line);
+    }
+
+    /// The kept events numbered after `after`, oldest first.
+    pub fn events_after(&self, after: u64) -> Vec<EventLine> {
+        self.events.iter().filter(|e| e.seq > after).cloned().collect()
     }
 }
 
@@ -129,7 +146,8 @@ impl Cmk {
         // Ready for a mode before the pages come (or stopped, and the pages say why).
         supervisor.wait_ready(Duration::from_secs(5)).ok_or(ControlError::NotRunning)?;
         let desk = Arc::new(Mutex::new(Desk {
-            events: VecDeque::new(),
+            events: VecDeque::with_capacity(EVENTS_KEPT),
+            events_last_seq: 0,
             self_test: None,
             self_test_tolerance_lsb: 0.0,
             run: None,
@@ -143,16 +161,8 @@ impl Cmk {
         }));
         let names = feed::Names { io: io_name.clone(), cell: cell.name };
         let (state, feed) = feed::start(supervisor.clone(), desk.clone(), names)?;
-        Ok(Self {
-            supervisor,
-            robot,
-            rig: Mutex::new(rig),
-            io_name,
-            master: MasterPanel::new(io, config.request_timeout),
-            desk,
-            state,
-            feed: Mutex::new(Some(feed)),
-        })
+        let master = MasterPanel::new(io, config.request_timeout, limits_deg(&robot));
+        Ok(Self { supervisor, robot, rig: Mutex::new(rig), io_name, master, desk, state, feed: Mutex::new(Some(feed)) })
     }
 
     pub fn supervisor(&self) -> &Supervisor {
@@ -193,9 +203,7 @@ impl Cmk {
         let mut desk = self.desk();
         let name = match name.map(str::trim).filter(|n| !n.is_empty()) {
             Some(n) if n.chars().count() > MAX_NAME_CHARS || n.chars().any(char::is_control) => {
-                return Err(ConsoleError::bad_request(format!(
-                    "an operator's name has at most {MAX_NAME_CHARS} printable characters"
-                )));
+                return Err(ConsoleError::BadName { max: MAX_NAME_CHARS });
             }
             Some(n) => n.to_string(),
             None => format!("operador {}", desk.operators.next_number()),
@@ -245,6 +253,11 @@ impl Drop for Cmk {
     fn drop(&mut self) {
         self.shutdown();
     }
+}
+
+/// `robot`'s joint limits, deg.
+pub fn limits_deg(robot: &Robot) -> [[f64; 2]; trajeto_kin::DOF] {
+    robot.joints().each_ref().map(|j| [j.min_rad, j.max_rad].map(f64::to_degrees))
 }
 
 /// The cell the supervisor's collision guard checks against, and its name for the pages.

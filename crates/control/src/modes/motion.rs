@@ -8,7 +8,7 @@ use trajeto_sim::jog::moved;
 
 use super::{Context, Gripper, Step};
 use crate::safety::{Drive, Measured};
-use crate::state::{Event, GripperAction, Jog, StopReason, Velocity};
+use crate::state::{Event, GripperAction, Jog, Refusal, StopReason, Velocity};
 
 /// The inverse kinematics of a jog: tight tolerances, joints held at their limits.
 fn ik_options() -> IkOptions {
@@ -62,24 +62,27 @@ impl Keyboard {
         Self { target_deg, gripper: Gripper::holding(gripper_percent) }
     }
 
-    /// Moves the target by one jog step; false when a Cartesian step is out of reach.
-    pub fn jog(&mut self, robot: &Robot, jog: Jog) -> bool {
+    /// Moves the target by one jog step, or refuses it (a joint beyond its limit, a Cartesian
+    /// step out of reach) and the target stays: refused, never clamped.
+    pub fn jog(&mut self, robot: &Robot, jog: Jog) -> Result<(), Refusal> {
         match jog {
             Jog::Joint { joint, step_deg } => {
-                if let Some((q, j)) = self.target_deg.get_mut(joint).zip(robot.joints().get(joint)) {
-                    *q = (*q + step_deg).clamp(j.min_rad.to_degrees(), j.max_rad.to_degrees());
+                let (Some(q), Some(j)) = (self.target_deg.get_mut(joint), robot.joints().get(joint)) else {
+                    return Err(Refusal::NoJoint { joint });
+                };
+                let (min_deg, max_deg) = (j.min_rad.to_degrees(), j.max_rad.to_degrees());
+                let value_deg = *q + step_deg;
+                if !(min_deg..=max_deg).contains(&value_deg) {
+                    return Err(Refusal::BeyondLimit { joint: joint + 1, value_deg, min_deg, max_deg });
                 }
-                true
+                *q = value_deg;
+                Ok(())
             }
             Jog::Cartesian { axis, step, frame } => {
                 let pose = robot.tcp_pose(&self.target_deg.map(f64::to_radians));
-                match solve(robot, &moved(&pose, axis.min(5), step, frame), &self.target_deg) {
-                    Some(q) => {
-                        self.target_deg = q;
-                        true
-                    }
-                    None => false,
-                }
+                let q = solve(robot, &moved(&pose, axis.min(5), step, frame), &self.target_deg);
+                self.target_deg = q.ok_or(Refusal::Unreachable)?;
+                Ok(())
             }
         }
     }
