@@ -152,6 +152,12 @@ export const scenarios = {
       await openScene(page, path);
       assert.match(await testid(page, 'summary'), new RegExp(`^${path.replace(/\./g, '\\.')}: \\d+ primitives`));
     }
+    // Enter in the path opens it and leaves the field: the keys are the views' again.
+    await page.fill('#path', 'examples/cells/thesis/PAINEL31.DEF');
+    await page.press('#path', 'Enter');
+    await until(() => testid(page, 'status'), (t) => t.startsWith('examples/cells/thesis/PAINEL31.DEF ·'), 'Enter opens');
+    assert.equal(await page.evaluate(() => document.activeElement.tagName), 'BODY', 'the field left');
+    await openScene(page, 'examples/cells/simulation3.toml');
     // A failed open says why and leaves the last file's name where it was.
     await page.fill('#path', 'examples/cells/nothing.toml');
     await page.click('#open');

@@ -202,7 +202,15 @@ $('save-copy').onclick = () =>
   });
 
 document.addEventListener('keydown', (e) => {
-  const typing = ['INPUT', 'SELECT', 'TEXTAREA'].includes(document.activeElement?.tagName);
+  const field = document.activeElement;
+  const typing = ['INPUT', 'SELECT', 'TEXTAREA'].includes(field?.tagName);
+  // Esc leaves a field; Enter in one acts (the path opens, a number is already applied) and
+  // gives the keys back to the views.
+  if (typing && (e.key === 'Escape' || (e.key === 'Enter' && field.tagName === 'INPUT'))) {
+    field.blur();
+    if (e.key === 'Enter' && field.id === 'path') openScene(field.value.trim());
+    return;
+  }
   if ((typing && !/^F[1-7]$/.test(e.key)) || e.ctrlKey || e.altKey || e.metaKey) return;
   if (viewKeys(viewer, e, page)) e.preventDefault();
 });

@@ -22,8 +22,8 @@ export default {
   'obstaculo.new_name': { en: 'New', pt: 'Nova' },
   'obstaculo.add': { en: 'Add', pt: 'Adicionar' },
   'obstaculo.keys': {
-    en: 'F1–F7 views · PageUp/PageDown active view · + − zoom · arrows pan (B), turn the view (N), turn about Z (H) or Y (J) · P resets the view',
-    pt: 'F1–F7 vistas · PageUp/PageDown vista ativa · + − zoom · setas deslocam (B), giram a vista (N), giram em Z (H) ou em Y (J) · P zera a vista',
+    en: 'F1–F7 views · PageUp/PageDown active view · + − zoom · arrows pan (B), turn the view (N), turn about Z (H) or Y (J) · P resets the view · Enter in the path opens it · Esc leaves a field',
+    pt: 'F1–F7 vistas · PageUp/PageDown vista ativa · + − zoom · setas deslocam (B), giram a vista (N), giram em Z (H) ou em Y (J) · P zera a vista · Enter no caminho o abre · Esc sai de um campo',
   },
   'obstaculo.none_open': { en: 'no file open', pt: 'nenhum arquivo aberto' },
   'obstaculo.group': { en: 'group', pt: 'grupo' },
