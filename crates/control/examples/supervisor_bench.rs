@@ -76,7 +76,7 @@ fn jitter(rate_hz: f64, seconds: f64, spin_us: u64) -> Result<(), Error> {
     let end = Instant::now() + Duration::from_secs_f64(seconds);
     let mut sign = 1.0;
     while Instant::now() < end {
-        bench.supervisor.jog(&bench.lock, Jog::Joint { joint: 0, step_deg: 20.0 * sign })?;
+        bench.supervisor.jog(&bench.lock, Jog::Joint { joint: 0, step_deg: 10.0 * sign })?;
         sign = -sign;
         bench.hold(1.0)?;
     }

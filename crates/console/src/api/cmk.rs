@@ -250,7 +250,7 @@ async fn panel(
 }
 
 /// A supervisor's command, by domain: the lock, motion, runs and tests, recordings, the
-/// calibration.
+/// calibration. All but taking the lock need the lock's token.
 fn execute(
     app: &App,
     cmk: &Cmk,
@@ -259,60 +259,51 @@ fn execute(
     command: Command,
 ) -> Result<Answer, ConsoleError> {
     let supervisor = cmk.supervisor();
-    let access = supervisor.access();
-    let lock = lock.ok_or(ControlError::NotHolder);
-    let held = || lock.as_ref().map_err(|_| ControlError::NotHolder);
-    let done = |message: &str| Ok(Answer::say(message));
-    match command {
-        Command::TakeLock => {
-            let lock = access.acquire(operator)?;
-            Ok(Answer { lock: Some(lock.expose().to_string()), ..Answer::say("you hold the control lock") })
-        }
-        Command::Heartbeat => access.heartbeat(held()?).map(|()| Answer::say("heartbeat")).map_err(Into::into),
-        Command::ReleaseLock => {
-            access.release(held()?).map(|()| Answer::say("the control lock is free")).map_err(Into::into)
-        }
-        Command::SetMode { mode } => supervisor
-            .set_mode(held()?, mode)
-            .map(|()| Answer::say(format!("mode {}", mode.name())))
-            .map_err(Into::into),
-        Command::Jog { jog } => supervisor.jog(held()?, jog).map(|()| Answer::say("jogged")).map_err(Into::into),
-        Command::Velocity { velocity } => {
-            supervisor.velocity(held()?, velocity).map(|()| Answer::say("velocity set")).map_err(Into::into)
-        }
-        Command::Gamepad { axes, settings } => {
-            supervisor.velocity(held()?, velocity_from_axes(&axes, &settings)?)?;
-            done("velocity set")
-        }
-        Command::Gripper { action } => {
-            supervisor.gripper(held()?, action).map(|()| Answer::say("gripper instructed")).map_err(Into::into)
-        }
-        Command::Acknowledge => {
-            supervisor.acknowledge(held()?).map(|()| Answer::say("stop acknowledged")).map_err(Into::into)
-        }
-        Command::ResetEmergency => {
-            supervisor.reset_emergency(held()?).map(|()| Answer::say("emergency stop reset")).map_err(Into::into)
-        }
-        Command::Run { tasks, speed_percent } => run(app, cmk, held()?, &tasks, speed_percent),
-        Command::SelfTest { tolerance_lsb } => self_test(cmk, held()?, tolerance_lsb),
-        Command::StartRecording { path } => recording::start(app, cmk, held()?, &path),
-        Command::StopRecording => recording::stop(app, cmk, held()?),
-        Command::RecordPosition { path } => recording::position(app, cmk, held()?, &path),
-        Command::RecordPoint { path } => recording::point(app, cmk, held()?, &path),
-        Command::RecordTrajectory { path, min_change_deg } => {
-            recording::trajectory(app, cmk, held()?, &path, min_change_deg)
-        }
-        Command::StopTrajectory => recording::stop_trajectory(cmk, held()?),
-        Command::CalibrationStart => calibration::start(cmk, held()?),
-        Command::CalibrationRecord => calibration::record(cmk, held()?),
-        Command::CalibrationBack => calibration::back(cmk, held()?),
-        Command::CalibrationCancel => calibration::cancel(cmk, held()?),
-        Command::CalibrationFinish { path } => calibration::finish(app, cmk, held()?, &path),
-        Command::CalibrationLoad { path } => calibration::load(app, cmk, held()?, &path),
-        Command::Master { .. } | Command::MasterCut { .. } | Command::EmergencyStop | Command::Leave => {
-            Err(ConsoleError::Internal { what: "answered before the supervisor's commands" })
-        }
+    if let Command::TakeLock = command {
+        let lock = supervisor.access().acquire(operator)?;
+        return Ok(Answer { lock: Some(lock.expose().to_string()), ..Answer::say("you hold the control lock") });
     }
+    let lock = &lock.ok_or(ControlError::NotHolder)?;
+    match command {
+        Command::Heartbeat => said(supervisor.access().heartbeat(lock), "heartbeat"),
+        Command::ReleaseLock => said(supervisor.access().release(lock), "the control lock is free"),
+        Command::SetMode { mode } => said(supervisor.set_mode(lock, mode), format!("mode {}", mode.name())),
+        Command::Jog { jog } => said(supervisor.jog(lock, jog), "jogged"),
+        Command::Velocity { velocity } => said(supervisor.velocity(lock, velocity), "velocity set"),
+        Command::Gamepad { axes, settings } => {
+            said(supervisor.velocity(lock, velocity_from_axes(&axes, &settings)?), "velocity set")
+        }
+        Command::Gripper { action } => said(supervisor.gripper(lock, action), "gripper instructed"),
+        Command::Acknowledge => said(supervisor.acknowledge(lock), "stop acknowledged"),
+        Command::ResetEmergency => said(supervisor.reset_emergency(lock), "emergency stop reset"),
+        Command::Run { tasks, speed_percent } => run(app, cmk, lock, &tasks, speed_percent),
+        Command::SelfTest { tolerance_lsb } => self_test(cmk, lock, tolerance_lsb),
+        Command::StartRecording { path } => recording::start(app, cmk, lock, &path),
+        Command::StopRecording => recording::stop(app, cmk, lock),
+        Command::RecordPosition { path } => recording::position(app, cmk, lock, &path),
+        Command::RecordPoint { path } => recording::point(app, cmk, lock, &path),
+        Command::RecordTrajectory { path, min_change_deg } => {
+            recording::trajectory(app, cmk, lock, &path, min_change_deg)
+        }
+        Command::StopTrajectory => recording::stop_trajectory(cmk, lock),
+        Command::CalibrationStart => calibration::start(cmk, lock),
+        Command::CalibrationRecord => calibration::record(cmk, lock),
+        Command::CalibrationBack => calibration::back(cmk, lock),
+        Command::CalibrationCancel => calibration::cancel(cmk, lock),
+        Command::CalibrationFinish { path } => calibration::finish(app, cmk, lock, &path),
+        Command::CalibrationLoad { path } => calibration::load(app, cmk, lock, &path),
+        Command::TakeLock
+        | Command::Master { .. }
+        | Command::MasterCut { .. }
+        | Command::EmergencyStop
+        | Command::Leave => Err(ConsoleError::Internal { what: "answered before the supervisor's commands" }),
+    }
+}
+
+/// A supervisor's command that makes nothing, answered with `message` once done.
+fn said(done: Result<(), ControlError>, message: impl Into<String>) -> Result<Answer, ConsoleError> {
+    done?;
+    Ok(Answer::say(message))
 }
 
 /// The tasks in automatic mode, read from the root (or the built-in files).
