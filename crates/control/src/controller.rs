@@ -1,9 +1,9 @@
 //! The control loop: a fixed-rate cycle on its own thread — read the I/O, convert it through the
 //! calibration, forward kinematics, the active mode, the safety layer, write the outputs — that
 //! publishes a [`Snapshot`] per cycle. Inside a cycle nothing allocates and nothing waits but the
-//! one exchange with the board: commands arrive through a bounded queue, snapshots leave through
-//! [`Latest`], events and records through bounded queues that drop (and count) rather than
-//! block.
+//! one exchange with the board: commands arrive through a bounded queue (each with the channel
+//! its verdict goes back on: done, or the [`Refusal`]), snapshots leave through [`Latest`],
+//! events and records through bounded queues that drop (and count) rather than block.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};

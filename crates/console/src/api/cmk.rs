@@ -6,6 +6,11 @@
 //! neither: whoever holds the console's token stops the arm, always (an operator's token, when
 //! it names one, is recorded with it).
 //!
+//! A command the loop refuses, or a value out of its documented range, answers 4xx with its
+//! kind (the README's "Console errors"); success answers say what was done. The event log
+//! keeps the last [`crate::cmk::EVENTS_KEPT`] events: the state carries the newest, and
+//! `GET /api/cmk/events?after=SEQ` the rest.
+//!
 //! An operator lives while a page's WebSocket names it (the page sends `{"operator": TOKEN}`
 //! on it) or for the lease after its last request, and leaves with `{"op": "leave"}` (the page
 //! sends it as it goes): see [`crate::cmk::Operators`].
