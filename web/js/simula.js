@@ -25,7 +25,7 @@ const plots = {
   yz: new TracePlot($('plot-yz'), 'yz'),
   timeline: new Timeline($('timeline')),
 };
-const page = { scene: null, snapshot: null, seq: 0, trajectory: null, framed: false, mode: 'inc', arrows: 'pan', progress: null };
+const page = { scene: null, snapshot: null, seq: 0, shownAt: 0, trajectory: null, framed: false, mode: 'inc', arrows: 'pan', progress: null };
 window.trajeto = { viewer, page, plots };
 
 const id = await tabSession(true);
@@ -107,11 +107,19 @@ function pose(s) {
   }
 }
 
-/// The text and the plots' cursors follow once a frame, however many states came in it.
+/// How often, ms, the text and the plots' cursors follow a playing trajectory: numbers that
+/// change at 60 Hz cannot be read, and each change costs the browser a layout, a paint and a
+/// frame composed over the whole window instead of the views alone.
+const PLAYING_TEXT_MS = 50;
+
+/// The text and the plots' cursors follow once a frame (while playing, every PLAYING_TEXT_MS),
+/// however many states came in it; the last state always shows.
 function showSoon() {
   if (page.showing || !page.snapshot) return;
   page.showing = true;
-  requestAnimationFrame(showState);
+  const wait = page.playback?.playing ? page.shownAt + PLAYING_TEXT_MS - performance.now() : 0;
+  if (wait > 0) setTimeout(() => requestAnimationFrame(showState), wait);
+  else requestAnimationFrame(showState);
 }
 
 /// `element`'s text, touched only when it changed: a text set again still costs the page a
@@ -124,6 +132,7 @@ function show(element, text, title = false) {
 
 function showState() {
   page.showing = false;
+  page.shownAt = performance.now();
   const s = page.snapshot;
   show($('point-index'), s.point_index ?? '–');
   show($('point-count'), s.point_count);
