@@ -302,3 +302,42 @@ impl IntoResponse for ApiError {
         (self.status, axum::Json(body)).into_response()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use trajeto_control::state::{Mode, Refusal};
+
+    use super::*;
+
+    fn body(error: ConsoleError) -> (StatusCode, serde_json::Value) {
+        let api = ApiError::new(&error, "/srv/root/");
+        let params = serde_json::Value::Object(api.params.clone());
+        let json = serde_json::json!({ "kind": api.id, "category": api.category, "params": params });
+        (api.status, json)
+    }
+
+    #[test]
+    fn an_answer_has_its_kind_its_category_and_params_without_the_root() {
+        let missing = FileError::NotFound { path: "/srv/root/cells/a.toml".into() };
+        let (status, json) = body(missing.into());
+        assert_eq!(status, StatusCode::NOT_FOUND);
+        assert_eq!(
+            json,
+            serde_json::json!({ "kind": "no_file", "category": "not found", "params": { "path": "cells/a.toml" } })
+        );
+
+        let refused = ControlError::Refused { command: "jog", refusal: Refusal::WrongMode { needs: Mode::Keyboard } };
+        let (status, json) = body(refused.into());
+        assert_eq!(status, StatusCode::CONFLICT);
+        assert_eq!(json["kind"], "wrong_mode");
+        assert_eq!(json["params"], serde_json::json!({ "command": "jog", "needs": "keyboard" }));
+
+        // JSON has no NaN: the value as its text.
+        let nan = ConsoleError::BadValue { field: "the speed", value: f64::NAN, range: "1 to 2" };
+        let (status, json) = body(nan);
+        assert_eq!((status, json["params"]["value"].as_str()), (StatusCode::BAD_REQUEST, Some("NaN")));
+
+        let built_in = ConsoleError::BuiltIn { path: "examples/cells/kraft.toml".into() };
+        assert_eq!(body(built_in).0, StatusCode::FORBIDDEN);
+    }
+}
