@@ -332,6 +332,9 @@ export class Viewer {
     this.staticParts = new Parts(model.statics, (p) => ROLE_COLOURS[p.role] || ROLE_COLOURS.obstacle);
     this.moving.add(this.movingParts.group);
     this.statics.add(this.staticParts.group);
+    // No frame until the parts have their poses: one drawn before would show the robot's
+    // parts heaped at the origin, and hold up the state that poses them by its own frame.
+    this.posed = this.movingParts.count === 0;
     this.draw();
   }
 
@@ -515,7 +518,7 @@ export class Viewer {
 
   /// Asks for a frame.
   draw() {
-    if (this.pending) return;
+    if (this.pending || this.posed === false) return;
     this.pending = true;
     requestAnimationFrame((t) => {
       this.pending = false;
