@@ -117,11 +117,11 @@ export const scenarios = {
     await page.click('#record-position');
     await until(() => text(page, 'said-recording'), (m) => /position saved in home\.ref/.test(m), 'the position is saved');
     await page.getByTestId('jog-0-plus').click();
-    await until(() => slave(page), (q) => Math.abs(q[0] - (home[0] + 2)) < 0.4, 'J1 moved away by +2°', 20_000);
+    await explained(page, until(() => slave(page), (q) => Math.abs(q[0] - (home[0] + 2)) < 0.4, 'J1 moved away by +2°', 20_000));
     await page.locator('#tasks .task-path').first().fill('home.ref');
     await page.locator('#tasks .task-gripper').first().selectOption('open');
     await page.getByTestId('run').click();
-    await until(() => text(page, 'run-summary'), (t) => /completed/.test(t), 'the run completed', 30_000);
+    await explained(page, until(() => text(page, 'run-summary'), (t) => /completed/.test(t), 'the run completed', 30_000));
     const back = await slave(page);
     assert.ok(Math.abs(back[0] - home[0]) < 0.5, `J1 is back at ${home[0]}: ${back[0]}`);
     await shoot(page, 'cmk-automatic');
@@ -142,16 +142,16 @@ export const scenarios = {
     await until(() => text(page, 'pressure'), (t) => t === 'pressure on', 'the pressure is up');
     const before = await slave(page);
     await page.getByTestId('jog-0-plus').click();
-    await until(() => slave(page), (q) => Math.abs(q[0] - (before[0] + 2)) < 0.4, 'J1 moved by +2°', 20_000);
+    await explained(page, until(() => slave(page), (q) => Math.abs(q[0] - (before[0] + 2)) < 0.4, 'J1 moved by +2°', 20_000));
     // Enter in a field applies it and gives the keys back to the page; so does Esc.
     await page.locator('#step-joint').fill('2');
     await page.locator('#step-joint').press('Enter');
     await page.keyboard.press('w');
-    await until(() => slave(page), (q) => Math.abs(q[1] - (before[1] + 2)) < 0.4, 'the W key moved J2 by +2°', 20_000);
+    await explained(page, until(() => slave(page), (q) => Math.abs(q[1] - (before[1] + 2)) < 0.4, 'the W key moved J2 by +2°', 20_000));
     await page.locator('#deadband').focus();
     await page.keyboard.press('Escape');
     await page.keyboard.press('s');
-    await until(() => slave(page), (q) => Math.abs(q[1] - before[1]) < 0.4, 'after Esc, the S key moved J2 back', 20_000);
+    await explained(page, until(() => slave(page), (q) => Math.abs(q[1] - before[1]) < 0.4, 'after Esc, the S key moved J2 back', 20_000));
     assert.equal(await page.evaluate(() => document.activeElement.tagName), 'BODY', 'no field keeps the focus');
     const watcher = await cmk(context, server);
     const me = await page.locator('#me').innerText();

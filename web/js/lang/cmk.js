@@ -322,7 +322,7 @@ export default {
   'cmk.event.mode_changed': { en: 'mode {from} → {to}', pt: 'modo {from} → {to}' },
   'cmk.event.stopped': { en: 'stopped: {reason}', pt: 'o braço parou: {reason}' },
   'cmk.event.stop_cleared': { en: 'stop cleared', pt: 'parada desfeita' },
-  'cmk.event.run_completed': { en: 'run completed: {points} points in {duration} s', pt: 'execução concluída: {points} pontos em {duration} s' },
+  'cmk.event.run_completed': { en: 'run completed in {duration} s; points: {points}', pt: 'execução concluída em {duration} s; pontos: {points}' },
   'cmk.event.run_ended': { en: 'run ended: {end}', pt: 'execução terminada: {end}' },
   'cmk.event.self_test_passed': { en: 'self-test passed', pt: 'auto-teste aprovado' },
   'cmk.event.self_test_failed': { en: 'self-test FAILED', pt: 'auto-teste REPROVADO' },
