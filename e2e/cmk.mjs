@@ -284,7 +284,7 @@ export const scenarios = {
     await leave(page);
   },
 
-  async 'CMK: a refused mode switch and an out-of-range jog say why beside their controls; a lost lock is not claimed'(context, server) {
+  async 'CMK: a refused mode switch and an out-of-range jog say why beside their controls; a lost lock is not claimed, a forgotten operator registers again'(context, server) {
     const page = await cmk(context, server);
     await takeControl(page);
     await page.getByTestId('estop').click();
@@ -317,8 +317,15 @@ export const scenarios = {
     await until(() => text(page, 'said-mode'), (t) => /does not hold the control lock/.test(t), 'the page says it lost the lock');
     assert.doesNotMatch(await text(page, 'holder'), /\(you\)/);
     assert.ok(!(await page.getByTestId('mode-idle').isEnabled()), 'its mode buttons are off');
-    assert.deepEqual(page.errors, []);
+    // An operator the server does not know (it restarted, say): the page registers again and
+    // the command goes through.
+    const known = await text(page, 'me');
+    await page.evaluate(() => {
+      window.trajeto.page.operator = 'forgotten';
+    });
     await takeControl(page);
+    assert.notEqual(await text(page, 'me'), known, 'a new operator');
+    assert.deepEqual(page.errors, []);
     await leave(page);
   },
 
