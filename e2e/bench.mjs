@@ -13,6 +13,7 @@
 // Set TRAJETO_BIN to measure another build (target/release/trajeto).
 
 import { readFileSync, writeFileSync } from 'node:fs';
+import { loadavg } from 'node:os';
 import { join } from 'node:path';
 import { launch, open, sleep, startConsole, stopConsole, until } from './lib.mjs';
 
@@ -230,5 +231,8 @@ if (!benches[which]) {
   console.log(`usage: node e2e/bench.mjs ${Object.keys(benches).join('|')} [minutes]`);
   process.exit(2);
 }
+// The machine is shared: its load (1-minute average, 2 cores) says how far a figure holds.
+const before = loadavg()[0];
 await benches[which](Number(process.argv[3]) || undefined);
+console.log(`(load average ${before.toFixed(1)} before, ${loadavg()[0].toFixed(1)} after)`);
 process.exit(0);

@@ -295,6 +295,8 @@ $('check-all').onclick = async () => {
       const cancelled = e.params.reason === 'cancelled';
       say(cancelled ? t('simula.check_cancelled', { done, total }) : t('simula.check_stopped', { done, total, reason: e.params.reason }), true);
     } else say(errorText(e), true);
+  } finally {
+    $('check-progress').hidden = true;
   }
 };
 $('cancel').onclick = () => act('cancel');
