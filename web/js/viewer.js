@@ -255,6 +255,10 @@ function pathPoints(points, colliding, tolerance) {
   return [...keep.keys()].filter((i) => keep[i]);
 }
 
+/// The share of the resolution a software renderer draws at while the trajectory plays: 3/4
+/// of the pixels' side, 56 % of the pixels, about a fifth more frames a second here.
+const SOFTWARE_PLAYING_RATIO = 0.75;
+
 /// True when WebGL runs on the CPU (SwiftShader, llvmpipe): multisampling there costs more
 /// than it is worth.
 function softwareRendering() {
@@ -269,8 +273,10 @@ export class Viewer {
   constructor(container) {
     this.container = container;
     this.canvas = container.querySelector('canvas');
-    this.renderer = new THREE.WebGLRenderer({ canvas: this.canvas, antialias: !softwareRendering() });
-    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+    this.software = softwareRendering();
+    this.renderer = new THREE.WebGLRenderer({ canvas: this.canvas, antialias: !this.software });
+    this.pixelRatio = Math.min(window.devicePixelRatio, 2);
+    this.renderer.setPixelRatio(this.pixelRatio);
     this.renderer.setClearColor(0xf4f4f0);
     this.scene = new THREE.Scene();
     const grid = new THREE.GridHelper(4000, 20, 0xb0b0a8, 0xd8d8d0);
@@ -366,9 +372,15 @@ export class Viewer {
 
   /// While the trajectory plays, the orthographic views leave the parts' edges out (a software
   /// renderer draws a frame in two thirds of the time without them); the 3D view keeps them.
+  /// A software renderer also draws at SOFTWARE_PLAYING_RATIO of the resolution while playing
+  /// (its cost is mostly per pixel): the views are sharp again as soon as the playback stops.
   setPlaying(playing) {
     if (this.playing === playing) return;
     this.playing = playing;
+    if (this.software) {
+      this.renderer.setPixelRatio(this.pixelRatio * (playing ? SOFTWARE_PLAYING_RATIO : 1));
+      this.resize();
+    }
     this.draw();
   }
 
