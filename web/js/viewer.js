@@ -132,7 +132,7 @@ class PartBatch {
     this.objects = [solids, edges];
     this.edges = edges;
     parts.forEach((p, i) => this.pose(i, p.pose || new THREE.Matrix4().elements));
-    colours.forEach((c, i) => this.paint(i, false));
+    colours.forEach((_, i) => this.paint(i, false));
     for (const g of geometries) g.dispose();
   }
 
@@ -180,18 +180,12 @@ class Parts {
     batch.pose(k, matrix);
   }
 
-  /// Paints the parts in `hit` (a Set of indices) red and the others in their colour; true
-  /// when a colour changed.
+  /// Paints the parts in `hit` (a Set of indices) red and the others in their colour.
   paint(hit) {
-    let changed = false;
     for (let i = 0; i < this.count; i++) {
       const [batch, k] = this.at(i);
-      if (batch.hit[k] !== hit.has(i)) {
-        batch.paint(k, hit.has(i));
-        changed = true;
-      }
+      if (batch.hit[k] !== hit.has(i)) batch.paint(k, hit.has(i));
     }
-    return changed;
   }
 
   showEdges(on) {
@@ -256,7 +250,7 @@ function pathPoints(points, colliding, tolerance) {
 }
 
 /// The share of the resolution a software renderer draws at while the trajectory plays: 3/4
-/// of the pixels' side, 56 % of the pixels, about a fifth more frames a second here.
+/// of the side, 56 % of the pixels: 26 → 44 frames/s of playback here (BENCHMARKS.md).
 const SOFTWARE_PLAYING_RATIO = 0.75;
 
 /// True when WebGL runs on the CPU (SwiftShader, llvmpipe): multisampling there costs more
