@@ -177,8 +177,11 @@ export class TracePlot extends Plot {
 }
 
 /// The intervals of a whole-trajectory check, one row per test; a click gives the point.
+/// `intervals` is null while no check of the trajectory as it is has run.
 export class Timeline extends Plot {
   set(count, intervals) {
+    const checked = intervals !== null;
+    intervals ||= [];
     this.count = count;
     const tests = [...new Set(intervals.map((i) => i.test))];
     this.build((g, width, height) => {
@@ -197,8 +200,8 @@ export class Timeline extends Plot {
         g.fillText(test, 3, 1 + r * row + Math.min(row - 2, 11));
       });
       if (!tests.length) {
-        g.fillStyle = '#383';
-        g.fillText(t('simula.no_collision'), 4, height / 2 + 3);
+        g.fillStyle = checked ? '#383' : '#666';
+        g.fillText(checked ? t('simula.no_collision') : t('simula.not_checked'), 4, height / 2 + 3);
       }
     });
   }

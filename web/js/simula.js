@@ -74,7 +74,7 @@ function onTrajectory(message) {
   plots.joints.set(message.points_deg, message.colliding);
   for (const p of ['xy', 'xz', 'yz']) plots[p].set(message.trace_mm, message.colliding);
   const intervals = message.check ? message.check.intervals : [];
-  plots.timeline.set(message.points_deg.length, intervals);
+  plots.timeline.set(message.points_deg.length, message.check ? intervals : null);
   const links = intervals.map((i) => el('a', { href: '#', 'data-point': i.first }, `${i.test} ${i.first}–${i.last}: ${i.parts.join(' × ')}`));
   $('intervals').replaceChildren(...(message.check ? (links.length ? links.flatMap((a) => [a, el('br')]).slice(0, -1) : [t('simula.all_free')]) : []));
   cursor(true);
