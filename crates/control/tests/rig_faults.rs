@@ -9,10 +9,10 @@ mod common;
 use std::time::{Duration, Instant};
 
 use common::{Bench, LINK_TIMEOUT, kraft, project, rig_config};
-use trajeto_control::ControllerConfig;
 use trajeto_control::calibration::{Calibration, CalibrationWizard};
 use trajeto_control::io::map::coil;
-use trajeto_control::state::{Jog, Mode, ModeStatus, Snapshot, StopReason};
+use trajeto_control::state::{Jog, Mode, ModeStatus, Refusal, Snapshot, StopReason};
+use trajeto_control::{ControlError, ControllerConfig};
 use trajeto_scene::{CollisionTest, Engine};
 use trajeto_sim::JogFrame;
 
@@ -40,8 +40,8 @@ fn a_broken_or_noisy_channel_is_a_protective_stop_at_once() {
         assert!(took < Duration::from_secs(2), "{fault}: {took:?}");
         assert_eq!(s.digital_out & (1 << coil::HYDRAULIC_PRESSURE), 0, "{fault}: the pressure is cut");
         // The stop holds: a mode cannot be chosen until it is acknowledged.
-        bench.supervisor.set_mode(&bench.lock, Mode::Keyboard).unwrap();
-        bench.hold(0.2);
+        let refused = bench.supervisor.set_mode(&bench.lock, Mode::Keyboard);
+        assert!(matches!(refused, Err(ControlError::Refused { refusal: Refusal::ArmStopped, .. })), "{refused:?}");
         assert_eq!(bench.supervisor.snapshot().unwrap().status, ModeStatus::Idle);
     }
 }
