@@ -357,11 +357,6 @@ export default {
   'error.arm_moved': { en: '{command} was refused: the arm moved since the run was prepared', pt: 'o supervisor recusou {command}: o braço se moveu desde que a execução foi preparada' },
   'error.emergency_latched': { en: '{command} was refused: reset the emergency stop first', pt: 'o supervisor recusou {command}: rearme a parada de emergência primeiro' },
   'error.unreachable': { en: '{command} was refused: the tool cannot reach that', pt: 'o supervisor recusou {command}: a ferramenta não alcança isso' },
-  'error.beyond_limit': {
-    en: '{command} was refused: J{joint} would go to {value_deg}°, beyond its limits ({min_deg}° to {max_deg}°)',
-    pt: 'o supervisor recusou {command}: a J{joint} iria a {value_deg}°, além dos limites ({min_deg}° a {max_deg}°)',
-  },
-  'error.no_joint': { en: '{command} was refused: the arm has no joint {joint} (0–5)', pt: 'o supervisor recusou {command}: o braço não tem a junta {joint} (0–5)' },
   'error.already_recording': { en: 'a {what} recording is already under way', pt: 'já há uma gravação {what} em curso' },
   'error.not_recording': { en: 'no {what} recording is under way', pt: 'não há gravação {what} em curso' },
   'error.run_stopped': { en: 'the arm was stopped: {reason}', pt: 'o braço foi parado: {reason}' },

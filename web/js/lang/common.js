@@ -26,6 +26,12 @@ export default {
     pt: 'esta aba já executa uma tarefa: aguarde ou cancele',
   },
   'error.bad_json': { en: 'the console did not understand the request: {detail}', pt: 'o console não entendeu o pedido: {detail}' },
+  // Simula's jogs and edits and CMK's jogs alike (a `command` param only from CMK).
+  'error.beyond_limit': {
+    en: 'J{joint} would go to {value_deg}°, beyond its limits ({min_deg}° to {max_deg}°)',
+    pt: 'a J{joint} iria a {value_deg}°, além dos limites ({min_deg}° a {max_deg}°)',
+  },
+  'error.no_joint': { en: 'the arm has no joint {joint}', pt: 'o braço não tem a junta {joint}' },
   'error.bad_value': {
     en: '{field} = {value} is out of range ({range})',
     pt: '{field} = {value} está fora da faixa ({range})',
