@@ -35,6 +35,9 @@ impl std::fmt::Debug for Token {
     }
 }
 
+/// Largest token file read, bytes.
+const TOKEN_FILE_BYTES: u64 = 4096;
+
 impl Token {
     /// A new token from the operating system's random source, as 64 hex digits.
     pub fn random() -> Result<Self, ConsoleError> {
@@ -44,8 +47,18 @@ impl Token {
     /// A fixed token, read from the first line of `path` (for a console behind a proxy that
     /// must keep its address across restarts). At least 16 characters of `A–Z a–z 0–9 - _ .`.
     pub fn from_file(path: &Path) -> Result<Self, ConsoleError> {
+        use trajeto_io::{FileError, Source};
         let bad = |problem| ConsoleError::TokenFile { path: path.to_path_buf(), problem };
-        let text = std::fs::read_to_string(path).map_err(|_| bad("cannot read the token file"))?;
+        // Through the bounded reader every other file takes: `/dev/zero` is refused at once
+        // and a FIFO is never opened (opening one blocks until a writer comes).
+        let bytes = trajeto_io::Disk::unbounded().read(path, TOKEN_FILE_BYTES).map_err(|e| {
+            bad(match e {
+                FileError::NotRegular { .. } => "the token file must be a regular file, not a device or a FIFO",
+                FileError::TooLarge { .. } => "the token file holds one line: it may not exceed 4 KiB",
+                _ => "cannot read the token file",
+            })
+        })?;
+        let text = String::from_utf8(bytes).map_err(|_| bad("the token file is not text"))?;
         let token = text.lines().next().unwrap_or("").trim();
         if token.chars().count() < MIN_TOKEN_CHARS {
             return Err(bad("the token must have at least 16 characters"));
@@ -146,6 +159,25 @@ mod tests {
         assert!(Token::from_file(&path).is_err());
         std::fs::write(&path, "a-fixed_token.0123456789\nignored").unwrap();
         assert_eq!(Token::from_file(&path).unwrap().as_str(), "a-fixed_token.0123456789");
+    }
+
+    /// Issue 17: `/dev/zero` was read without bound (4 GB in 5 s) and a FIFO hung the start.
+    #[cfg(unix)]
+    #[test]
+    fn a_token_file_that_is_a_device_a_fifo_or_huge_is_refused_at_once() {
+        let dir = tempfile::tempdir().unwrap();
+        let message = |path: &Path| Token::from_file(path).unwrap_err().to_string();
+        assert!(
+            message(Path::new("/dev/zero")).contains("not a device or a FIFO"),
+            "{}",
+            message(Path::new("/dev/zero"))
+        );
+        let fifo = dir.path().join("fifo");
+        assert!(std::process::Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+        assert!(message(&fifo).contains("not a device or a FIFO"));
+        let huge = dir.path().join("huge");
+        std::fs::write(&huge, vec![b'a'; 1 << 20]).unwrap();
+        assert!(message(&huge).contains("may not exceed 4 KiB"));
     }
 
     #[test]

@@ -60,12 +60,14 @@ fn in_master_slave_the_slave_follows_the_master() {
     bench.wait(2.0, |s| s.status == ModeStatus::MasterSlave { aligned: true });
     let target = [25.0, 50.0, -85.0, 30.0, 15.0, -20.0];
     bench.rig.set_master(target);
-    let s = bench.wait(5.0, |s| (0..6).all(|i| (s.slave_deg[i] - target[i]).abs() < 1.0));
+    // Judged on the rig's true joints, waited for with the readings (a reading within 1° is
+    // no promise that the truth, a noise and an offset away, is too).
+    let near = |q: [f64; 6]| (0..6).all(|i| (q[i] - target[i]).abs() < 1.0);
+    let s = bench.wait(5.0, |s| near(s.slave_deg) && near(bench.rig.state().slave_deg));
     assert!(s.stop.is_none());
     assert_eq!(s.digital_out & 1, 0, "the KMC gives the MSC to the master");
     let truth = bench.rig.state();
     for i in 0..6 {
-        assert!((truth.slave_deg[i] - target[i]).abs() < 1.0);
         assert!((s.master_deg[i] - truth.master_deg[i]).abs() < 0.5, "monitoring reads the master");
     }
 }
