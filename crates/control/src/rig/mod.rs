@@ -43,9 +43,13 @@ use crate::calibration::Calibration;
 
 /// The rig's clock ticks this often.
 const TICK: Duration = Duration::from_millis(1);
-/// Longest time one tick catches up on (in 2 ms steps) after the clock's thread was held up;
-/// beyond it the cell slows down rather than jumps.
-const MAX_TICK_S: f64 = 0.05;
+/// Longest time the cell catches up on at once (in 2 ms steps) after every thread of the rig
+/// was held up; beyond it the cell slows down rather than jumps. Under half the watchdog's
+/// time: writes queued meanwhile are answered after the catch-up, and must not find the
+/// watchdog expired by time the rig itself lost.
+const MAX_CATCH_UP_S: f64 = 0.2;
+/// One step of the cell's model, s.
+const STEP_S: f64 = 0.002;
 /// Its log is flushed this often.
 const FLUSH_EVERY: Duration = Duration::from_millis(100);
 /// Notices held for [`Rig::take_notices`]'s reader; past them, new ones are dropped (from the
@@ -104,6 +108,10 @@ pub(crate) struct Core {
     controller: Option<service::Controller>,
     refused_writes: u64,
     connections: usize,
+    /// Where the cell's time stands on the wall clock: the clock's thread and every request
+    /// bring it up to now first, so a clock thread scheduled late loses no motion (a real arm
+    /// does not wait for its computer) and a write feeds the watchdog at the time it came.
+    clock: Instant,
 }
 
 fn lock(core: &Mutex<Core>) -> MutexGuard<'_, Core> {
@@ -112,7 +120,24 @@ fn lock(core: &Mutex<Core>) -> MutexGuard<'_, Core> {
 
 impl Core {
     fn new(model: Model, log: Option<BufWriter<File>>, notices: SyncSender<Notice>) -> Self {
-        Self { model, log, notices, controller: None, refused_writes: 0, connections: 0 }
+        Self { model, log, notices, controller: None, refused_writes: 0, connections: 0, clock: Instant::now() }
+    }
+
+    /// Steps the cell up to `now` (at most [`MAX_CATCH_UP_S`] at once), checking the watchdog
+    /// at every step.
+    fn advance(&mut self, now: Instant) {
+        let mut left_s = now.saturating_duration_since(self.clock).as_secs_f64().min(MAX_CATCH_UP_S);
+        self.clock = self.clock.max(now);
+        while left_s > 0.0 {
+            let dt_s = left_s.min(STEP_S);
+            left_s -= dt_s;
+            if let Some(happening) = self.model.step(dt_s) {
+                let t_s = self.model.time_s();
+                let state = self.model.state();
+                self.log(json!({ "t_s": t_s, "event": happening, "slave_deg": state.slave_deg, "coils": state.coils }));
+            }
+            self.check_watchdog();
+        }
     }
 
     /// Logs `notice` and hands it to the notices' reader if there is room.
@@ -271,24 +296,12 @@ impl Drop for Rig {
 
 /// The rig's clock: steps the model by the time that passed, tick by tick.
 fn tick(core: Arc<Mutex<Core>>, running: Arc<AtomicBool>) {
-    let mut last = Instant::now();
-    let mut flushed = last;
+    let mut flushed = Instant::now();
     while running.load(Ordering::Relaxed) {
         std::thread::sleep(TICK);
         let now = Instant::now();
-        let mut left_s = now.duration_since(last).as_secs_f64().min(MAX_TICK_S);
-        last = now;
         let mut core = lock(&core);
-        while left_s > 0.0 {
-            let dt_s = left_s.min(0.002);
-            left_s -= dt_s;
-            if let Some(happening) = core.model.step(dt_s) {
-                let t_s = core.model.time_s();
-                let state = core.model.state();
-                core.log(json!({ "t_s": t_s, "event": happening, "slave_deg": state.slave_deg, "coils": state.coils }));
-            }
-            core.check_watchdog();
-        }
+        core.advance(now);
         if now.duration_since(flushed) >= FLUSH_EVERY {
             flushed = now;
             if let Some(out) = &mut core.log {

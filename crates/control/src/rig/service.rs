@@ -86,6 +86,7 @@ impl Core {
     /// while the controller's connection has requests unread is [`Handled::OwnerBusy`];
     /// without, it is refused.
     pub(super) fn handle(&mut self, peer: &mut Peer, unit: u8, request: &Request<'_>, wait_for_owner: bool) -> Handled {
+        self.advance(std::time::Instant::now());
         if self.model.link_down() {
             return Handled::Unheard;
         }
