@@ -25,6 +25,10 @@ const MAX_TICKS_PER_S: f64 = 60.0;
 /// Fastest playback, points per second.
 pub const MAX_SPEED_PPS: f64 = 100_000.0;
 
+/// Slowest playback, points/s (a point every 100 s): any slower and a tick's period is no
+/// longer a time the runtime can wait (1e-300 points/s panicked the handler).
+pub const MIN_SPEED_PPS: f64 = 0.01;
+
 /// Events a slow page may fall behind by before it misses some.
 const EVENT_BACKLOG: usize = 64;
 
@@ -213,8 +217,8 @@ impl Tab {
     /// Starts the automatic playback at `speed_pps` from the current point (from the first
     /// when at the last), stepping at most 60 times a second.
     pub fn play(self: &Arc<Self>, shared: &Arc<Shared>, speed_pps: f64) -> Result<(), ConsoleError> {
-        if !(speed_pps.is_finite() && speed_pps > 0.0 && speed_pps <= MAX_SPEED_PPS) {
-            let range = "above 0 and at most 100000 points/s";
+        if !(speed_pps.is_finite() && (MIN_SPEED_PPS..=MAX_SPEED_PPS).contains(&speed_pps)) {
+            let range = "0.01 to 100000 points/s";
             return Err(ConsoleError::BadValue { field: "the playback speed", value: speed_pps, range });
         }
         self.stop_playback();

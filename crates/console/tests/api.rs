@@ -216,6 +216,8 @@ fn bad_input_is_answered_4xx_with_a_message_and_never_file_contents() {
         (format!("/api/s/{id}/command"), json!({"op": "open", "path": "garbage.ref"}).to_string(), 400, "bad_file"),
         (format!("/api/s/{id}/command"), json!({"op": "open", "path": "missing.ref"}).to_string(), 404, "no_file"),
         (format!("/api/s/{id}/command"), json!({"op": "play", "speed_pps": -3}).to_string(), 400, "bad_value"),
+        // Issue 17: a speed this slow panicked the handler (no tick period to wait for).
+        (format!("/api/s/{id}/command"), json!({"op": "play", "speed_pps": 1e-300}).to_string(), 400, "bad_value"),
         (format!("/api/s/{id}/command"), json!({"op": "set_value", "value": 1e300}).to_string(), 400, "beyond_limit"),
         (format!("/api/s/{id}/command"), json!({"op": "save", "path": "a.txt"}).to_string(), 400, "wrong_extension"),
         ("/api/task/load".to_string(), json!({"path": "broken.toml"}).to_string(), 400, "bad_file"),
