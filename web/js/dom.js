@@ -1,11 +1,5 @@
 // What every page builds its markup with. Text from the server or from a file (a name, a
-// path, a message) never becomes markup: it goes in as a text node, or through `escape` in
-// the few templates that build rows of a table.
-
-const ENTITIES = { '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;', "'": '&#39;' };
-
-/// `text` safe inside an element or a quoted attribute.
-export const escape = (text) => String(text).replace(/[&<>"']/g, (c) => ENTITIES[c]);
+// path, a message) never becomes markup: it goes in as a text node.
 
 /// A new element: `el('td', { class: 'name', title: … }, child, …)`; children are nodes or
 /// text (never parsed as markup), attributes are set as they are.

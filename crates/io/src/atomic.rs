@@ -112,14 +112,13 @@ impl Staged {
 
     /// What to put back if this output has to be undone after it is in place: the file it
     /// replaces, kept beside it under a temporary name (a hard link, or a copy where links
-    /// are refused), or nothing for a new file (undoing removes it).
-    pub(crate) fn keep_old(&self) -> Result<Kept, FileError> {
-        let Staged::Temporary { destination, shown, .. } = self else {
-            return Ok(Kept { destination: PathBuf::new(), old: None });
-        };
+    /// are refused), or nothing for a new file (undoing removes it). None for a device or a
+    /// stream, which cannot be undone.
+    pub(crate) fn keep_old(&self) -> Result<Option<Kept>, FileError> {
+        let Staged::Temporary { destination, shown, .. } = self else { return Ok(None) };
         let err = |e| FileError::write(shown, e);
         if !destination.exists() {
-            return Ok(Kept { destination: destination.clone(), old: None });
+            return Ok(Some(Kept { destination: destination.clone(), old: None }));
         }
         let name = destination.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
         let prefix = format!(".{name}{TEMPORARY_MARK}{}-", std::process::id());
@@ -133,7 +132,7 @@ impl Staged {
         if std::fs::hard_link(destination, &old).is_err() {
             std::fs::copy(destination, &old).map_err(err)?;
         }
-        Ok(Kept { destination: destination.clone(), old: Some(old) })
+        Ok(Some(Kept { destination: destination.clone(), old: Some(old) }))
     }
 
     pub(crate) fn commit(self) -> Result<(), FileError> {
@@ -171,10 +170,9 @@ impl Kept {
             Some(old) => {
                 let _ = old.persist(&self.destination);
             }
-            None if !self.destination.as_os_str().is_empty() => {
+            None => {
                 let _ = std::fs::remove_file(&self.destination);
             }
-            None => {}
         }
     }
 }

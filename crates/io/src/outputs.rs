@@ -91,8 +91,7 @@ impl Outputs {
         let mut done = Vec::with_capacity(kept.len());
         for (staged, old) in files.into_iter().zip(kept) {
             if let Err(e) = staged.commit() {
-                old.restore();
-                done.into_iter().rev().for_each(Kept::restore);
+                old.into_iter().chain(done.into_iter().rev().flatten()).for_each(Kept::restore);
                 return Err(e);
             }
             done.push(old);
