@@ -8,7 +8,6 @@ use trajeto_io::{ErrorCode, ErrorKind, FileError};
 use trajeto_kin::KinError;
 use trajeto_plan::PlanError;
 use trajeto_scene::SceneError;
-use trajeto_sim::SimError;
 
 use crate::state::{Mode, Refusal};
 
@@ -112,9 +111,6 @@ pub enum ControlError {
 
     #[error(transparent)]
     App(#[from] AppError),
-
-    #[error(transparent)]
-    Sim(#[from] SimError),
 }
 
 impl ControlError {
@@ -153,7 +149,6 @@ impl ControlError {
             ControlError::Plan(e) => e.kind(),
             ControlError::Scene(e) => e.kind(),
             ControlError::App(e) => e.kind(),
-            ControlError::Sim(e) => e.kind(),
         }
     }
 
@@ -212,7 +207,6 @@ impl ControlError {
             ControlError::Plan(e) => e.code(),
             ControlError::Scene(e) => e.code(),
             ControlError::App(e) => e.code(),
-            ControlError::Sim(e) => e.code(),
         }
     }
 }

@@ -13,7 +13,7 @@ use std::thread::JoinHandle;
 use std::time::Duration;
 
 use serde::{Deserialize, Serialize};
-use trajeto_sim::JogFrame;
+use trajeto_kin::JogFrame;
 
 use crate::ControlError;
 use crate::state::Velocity;

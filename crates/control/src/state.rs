@@ -3,8 +3,7 @@
 //! allocating.
 
 use serde::{Deserialize, Serialize};
-use trajeto_kin::DOF;
-use trajeto_sim::JogFrame;
+use trajeto_kin::{DOF, JogFrame};
 
 use crate::ControlError;
 use crate::io::{ANALOG_INPUTS, ANALOG_OUTPUTS, LinkFault};
@@ -505,6 +504,14 @@ impl ModeStatus {
             ModeStatus::SelfTest { .. } => Mode::SelfTest,
         }
     }
+}
+
+/// The animation mode's model: where the operator jogged it (the arm stays put).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct AnimationModel {
+    pub joints_deg: [f64; DOF],
+    /// The TCP's x, y, z (mm) and ψ, θ, φ (deg).
+    pub tcp: [f64; 6],
 }
 
 /// The controller's state after one cycle: what Monitoring shows (Fig. XII.7) and what the

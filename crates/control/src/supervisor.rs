@@ -1,7 +1,7 @@
 //! The [`Supervisor`]: the handle a command line or a server drives the controller through —
 //! commands in (checked against the control lock), snapshots and events out. It starts the
 //! loop's thread, prepares what the loop must not (timing a run, planning a line, files,
-//! recordings), and keeps the animation mode's model.
+//! recordings), and keeps the animation mode's model (the joints the operator jogs it to).
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -16,7 +16,6 @@ use trajeto_kin::{DOF, Robot};
 use trajeto_plan::path::PathKind;
 use trajeto_plan::trajectory::{Header, RefStyle, Trajectory};
 use trajeto_plan::{Job, Parameters, Segment, Task};
-use trajeto_sim::{JogState, Session, Space};
 
 use crate::ControlError;
 use crate::access::{AccessControl, LockToken, OperatorId, OperatorToken};
@@ -24,13 +23,13 @@ use crate::calibration::Calibration;
 use crate::controller::{Controller, LoopCommand, Queued, Verdict, Wiring, run_loop};
 use crate::io::IoBoard;
 use crate::latest::Latest;
-use crate::modes::{ModeConfig, RunItem, RunOptions, prepare};
+use crate::modes::{ModeConfig, RunItem, RunOptions, jogged, prepare};
 use crate::mutex;
 use crate::realtime::Realtime;
 use crate::recorder::{Clock, Context, Record, RecordOptions, Recorder, RecordingSummary};
 use crate::safety::{SafetyConfig, SafetyLayer};
 use crate::selftest::{SelfTest, SelfTestOptions};
-use crate::state::{GripperAction, Jog, Mode, Snapshot, TimedEvent, Velocity};
+use crate::state::{AnimationModel, GripperAction, Jog, Mode, Snapshot, TimedEvent, Velocity};
 
 /// Commands waiting for the loop at most; a full queue refuses more ([`ControlError::Busy`]).
 const COMMAND_QUEUE: usize = 64;
@@ -108,9 +107,9 @@ pub struct Supervisor {
     clock: Clock,
     /// The calibration and the safety configuration in force, which a recording starts with.
     settings: Mutex<(Calibration, SafetyConfig)>,
-    /// The animation mode's model; it is the one jogs move only while the loop's mode (the one
-    /// source of truth) is animation.
-    animation: Mutex<Option<Session>>,
+    /// The animation mode's model, its joints (deg): jogs move it only while the loop's mode
+    /// (the one source of truth) is animation.
+    animation: Mutex<Option<[f64; DOF]>>,
     trajectory: Mutex<Option<TrajectoryRecording>>,
 }
 
@@ -301,10 +300,8 @@ impl Supervisor {
         }
         self.access.while_holding(lock, |_| {
             if mode == Mode::Animation {
-                let q_deg = self.snapshot().ok_or(ControlError::NotRunning)?.slave_deg;
                 // The model starts where the arm is; it is used once the loop is in animation.
-                let start = Trajectory::new(Header::named("animation"), vec![q_deg]);
-                *mutex::lock(&self.animation) = Some(Session::new(self.project.clone(), start, None));
+                *mutex::lock(&self.animation) = Some(self.snapshot().ok_or(ControlError::NotRunning)?.slave_deg);
             }
             Ok(())
         })?;
@@ -337,35 +334,23 @@ impl Supervisor {
         self.access.while_holding(lock, |operator| self.jog_model(operator, jog))
     }
 
-    /// A jog of the animation's model.
+    /// A jog of the animation's model, refused as the keyboard mode refuses the arm's.
     fn jog_model(&self, operator: OperatorId, jog: Jog) -> Result<(), ControlError> {
         self.record_command(Some(operator), "jog model", json!(jog));
         let mut animation = mutex::lock(&self.animation);
-        let session = animation.as_mut().ok_or(ControlError::WrongMode { command: "jog", needs: Mode::Animation })?;
-        let mut state: JogState = *session.jog_state();
-        let step = match jog {
-            Jog::Joint { joint, step_deg } => {
-                (state.space, state.axis, state.joint_step_deg) = (Space::Joint, joint, step_deg.abs());
-                step_deg
-            }
-            Jog::Cartesian { axis, step, frame } => {
-                (state.space, state.axis, state.frame) = (Space::Cartesian, axis, frame);
-                if axis < 3 {
-                    state.linear_step_mm = step.abs();
-                } else {
-                    state.angular_step_deg = step.abs();
-                }
-                step
-            }
-        };
-        session.set_jog(state)?;
-        Ok(session.jog(step)?)
+        let joints_deg =
+            animation.as_mut().ok_or(ControlError::WrongMode { command: "jog", needs: Mode::Animation })?;
+        *joints_deg = jogged(self.project.robot(), joints_deg, jog)
+            .map_err(|refusal| ControlError::Refused { command: "jog", refusal })?;
+        Ok(())
     }
 
     /// The animation's model, while the loop is in animation mode.
-    pub fn animation(&self) -> Option<trajeto_sim::Snapshot> {
+    pub fn animation(&self) -> Option<AnimationModel> {
         let animating = self.mode() == Some(Mode::Animation);
-        mutex::lock(&self.animation).as_ref().filter(|_| animating).map(Session::snapshot)
+        let joints_deg = (*mutex::lock(&self.animation)).filter(|_| animating)?;
+        let tcp = self.project.robot().tcp_pose(&joints_deg.map(f64::to_radians)).to_array();
+        Some(AnimationModel { joints_deg, tcp })
     }
 
     /// A Cartesian velocity for the space-mouse mode (a space mouse or a gamepad).

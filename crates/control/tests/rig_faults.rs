@@ -13,8 +13,8 @@ use trajeto_control::calibration::{Calibration, CalibrationWizard};
 use trajeto_control::io::map::coil;
 use trajeto_control::state::{Jog, Mode, ModeStatus, Refusal, Snapshot, StopReason};
 use trajeto_control::{ControlError, ControllerConfig};
+use trajeto_kin::JogFrame;
 use trajeto_scene::{CollisionTest, Engine};
-use trajeto_sim::JogFrame;
 
 /// Waits for the stop and gives it with the time it took from `since`.
 fn stop_after(bench: &Bench, since: Instant, seconds: f64) -> (StopReason, Duration, Snapshot) {

@@ -123,7 +123,7 @@ fn keyboard_jogs_joints_and_the_tool() {
     bench.supervisor.jog(&bench.lock, Jog::Joint { joint: 0, step_deg: 10.0 }).unwrap();
     bench.wait(3.0, |s| (s.slave_deg[0] - start.slave_deg[0] - 10.0).abs() < 0.5);
     let before = bench.wait(2.0, |s| (s.reference_deg[0] - s.slave_deg[0]).abs() < 0.1);
-    let frame = trajeto_sim::JogFrame::World;
+    let frame = trajeto_kin::JogFrame::World;
     bench.supervisor.jog(&bench.lock, Jog::Cartesian { axis: 2, step: 30.0, frame }).unwrap();
     let after = bench.wait(3.0, |s| (s.tcp[2] - before.tcp[2] - 30.0).abs() < 1.0);
     assert!((after.tcp[0] - before.tcp[0]).abs() < 1.5 && (after.tcp[1] - before.tcp[1]).abs() < 1.5, "{after:?}");
@@ -235,7 +235,7 @@ fn the_space_mouse_velocity_moves_the_tool_until_it_stops_coming() {
     let up = trajeto_control::state::Velocity {
         linear_mm_s: [0.0, 0.0, 50.0],
         angular_deg_s: [0.0; 3],
-        frame: trajeto_sim::JogFrame::World,
+        frame: trajeto_kin::JogFrame::World,
     };
     let began = std::time::Instant::now();
     while began.elapsed() < Duration::from_secs(1) {
@@ -264,7 +264,7 @@ fn animation_moves_the_model_and_never_the_arm() {
     let model = bench.supervisor.animation().unwrap().joints_deg;
     bench.supervisor.jog(&bench.lock, Jog::Joint { joint: 0, step_deg: 10.0 }).unwrap();
     bench.supervisor.jog(&bench.lock, Jog::Joint { joint: 0, step_deg: 5.0 }).unwrap();
-    let frame = trajeto_sim::JogFrame::World;
+    let frame = trajeto_kin::JogFrame::World;
     bench.supervisor.jog(&bench.lock, Jog::Cartesian { axis: 2, step: -20.0, frame }).unwrap();
     bench.hold(0.5);
     let moved = bench.supervisor.animation().unwrap().joints_deg;
@@ -293,7 +293,7 @@ fn positions_points_trajectories_and_lines_are_recorded_to_ref_files() {
     assert_eq!(bench.supervisor.record_point(&bench.lock, &points).unwrap(), 1);
     let path = dir.path().join("moves.ref");
     bench.supervisor.record_trajectory(&bench.lock, &path, 0.5).unwrap();
-    let frame = trajeto_sim::JogFrame::World;
+    let frame = trajeto_kin::JogFrame::World;
     bench.supervisor.jog(&bench.lock, Jog::Cartesian { axis: 1, step: 60.0, frame }).unwrap();
     let there = bench.wait(4.0, |s| (s.reference_deg[0] - s.slave_deg[0]).abs() < 0.05 && s.slave_deg[0] > 3.0);
     assert!(bench.supervisor.stop_trajectory(&bench.lock).unwrap() > 5);

@@ -1,9 +1,8 @@
 //! Jogging (Simula's keys 1–6, Annex VIII.2): one joint, or one Cartesian coordinate of the
 //! tool centre point through the inverse kinematics, in the world's frame or the tool's.
 
-use nalgebra::{Rotation3, Unit, Vector3};
 use serde::{Deserialize, Serialize};
-use trajeto_kin::Pose;
+use trajeto_kin::{JogFrame, Pose};
 
 use crate::SimError;
 
@@ -15,17 +14,6 @@ pub enum Space {
     Joint,
     /// One coordinate of the tool centre point (keys 1–6 pick x, y, z, ψ, θ, φ).
     Cartesian,
-}
-
-/// The frame a Cartesian jog moves along.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum JogFrame {
-    /// The world's axes.
-    #[default]
-    World,
-    /// The tool's own axes: "forward along the tool" is `z`.
-    Tool,
 }
 
 /// The jog settings of a session.
@@ -87,22 +75,6 @@ impl JogState {
     }
 }
 
-/// `pose` moved by `amount` (mm or deg) along Cartesian coordinate `axis` (x, y, z, ψ, θ, φ)
-/// of `frame`: world axes turn the tool about the world's x, y, z through the TCP; tool axes
-/// move and turn it in its own frame.
-pub fn moved(pose: &Pose, axis: usize, amount: f64, frame: JogFrame) -> Pose {
-    let unit = Vector3::ith(axis % 3, 1.0);
-    match (axis < 3, frame) {
-        (true, JogFrame::World) => Pose::from_parts(pose.rotation, pose.position_mm + unit * amount),
-        (true, JogFrame::Tool) => Pose::from_parts(pose.rotation, pose.position_mm + pose.rotation * unit * amount),
-        (false, frame) => {
-            let turn = *Rotation3::from_axis_angle(&Unit::new_unchecked(unit), amount.to_radians()).matrix();
-            let rotation = if frame == JogFrame::World { turn * pose.rotation } else { pose.rotation * turn };
-            Pose::from_parts(rotation, pose.position_mm)
-        }
-    }
-}
-
 /// `pose` with its Cartesian coordinate `axis` (x, y, z in mm, ψ, θ, φ in deg, as
 /// [`Pose::to_array`] gives them) set to `value`.
 pub fn with_coordinate(pose: &Pose, axis: usize, value: f64) -> Pose {
@@ -116,14 +88,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn world_and_tool_moves() {
-        let pose = Pose::from_xyz_rpy(100.0, 0.0, 0.0, 0.0, 90.0, 0.0); // tool z along world +x
-        let along_tool_z = moved(&pose, 2, 10.0, JogFrame::Tool);
-        assert!((along_tool_z.position_mm - Vector3::new(110.0, 0.0, 0.0)).norm() < 1e-12);
-        let along_world_z = moved(&pose, 2, 10.0, JogFrame::World);
-        assert!((along_world_z.position_mm - Vector3::new(100.0, 0.0, 10.0)).norm() < 1e-12);
-        let turned = moved(&Pose::IDENTITY, 5, 30.0, JogFrame::World);
-        assert!((turned.rpy()[2] - 30.0).abs() < 1e-12);
+    fn a_coordinate_is_set() {
+        let pose = Pose::from_xyz_rpy(100.0, 0.0, 0.0, 0.0, 90.0, 0.0);
         assert_eq!(with_coordinate(&pose, 1, 25.0).xyz(), [100.0, 25.0, 0.0]);
     }
 

@@ -2,8 +2,7 @@
 //! cell, a cursor on its points, the joints the arm is at, jogging in joint and Cartesian
 //! space, edits with undo and redo, the collision state live, and what a viewer draws.
 //!
-//! No HTTP here: the console serves a [`Session`] per browser tab, and the controller's
-//! animation mode drives one as its model.
+//! No HTTP here: the console serves a [`Session`] per browser tab.
 
 pub mod demo;
 mod error;
@@ -14,9 +13,10 @@ mod snapshot;
 
 pub use error::SimError;
 pub use history::{Edit, History};
-pub use jog::{JogFrame, JogState, Space};
+pub use jog::{JogState, Space};
 pub use session::{CheckInput, Session};
 pub use snapshot::{PartModel, SceneModel, Snapshot, column_major};
+pub use trajeto_kin::JogFrame;
 
 #[cfg(test)]
 mod tests {

@@ -9,6 +9,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use trajeto_app::{Given, PlanSettings, Project, plan_task};
 use trajeto_io::{Source, TRAJECTORY_FILE_LIMIT, write_atomically};
+use trajeto_kin::jog::moved;
 use trajeto_kin::{DOF, IkOptions, JointVector, LimitPolicy, Pose};
 use trajeto_plan::trajectory::{Header, RefStyle, SpatialTrace, Trajectory};
 use trajeto_plan::{CheckOptions, DEFAULT_SAFETY_MM, Job, Task, TrajectoryCheck};
@@ -17,10 +18,10 @@ use trajeto_scene::{Contact, Engine};
 use crate::SimError;
 use crate::demo::{demo_source, demo_task};
 use crate::history::{Edit, History};
-use crate::jog::{JogState, Space, moved, with_coordinate};
+use crate::jog::{JogState, Space, with_coordinate};
 use crate::snapshot::{SceneModel, Snapshot, column_major};
 
-/// One operator's session (one browser tab, one controller's model).
+/// One operator's session (one browser tab).
 #[derive(Debug, Clone)]
 pub struct Session {
     project: Project,

@@ -14,7 +14,7 @@ use trajeto_control::calibration::CalibrationStep;
 use trajeto_control::io::bit;
 use trajeto_control::io::map::{AD_RANGE, di};
 use trajeto_control::selftest::SelfTestReport;
-use trajeto_control::state::{Event, Mode, RunSummary, Snapshot, TimedEvent};
+use trajeto_control::state::{AnimationModel, Event, Mode, RunSummary, Snapshot, TimedEvent};
 use trajeto_control::{ControlError, Supervisor};
 
 use super::{Desk, EventLine};
@@ -60,13 +60,6 @@ struct CalibrationView {
     file: Option<String>,
 }
 
-/// The animation's model (the arm is held meanwhile).
-#[derive(Debug, Serialize)]
-struct AnimationView {
-    joints_deg: [f64; 6],
-    tcp: [f64; 6],
-}
-
 /// What the pages name the I/O and the guarded cell by.
 #[derive(Debug)]
 pub struct Names {
@@ -93,7 +86,7 @@ struct View<'a> {
     ad_range_v: (f64, f64),
     /// The arm's joint limits, deg: the master panel's sliders' ends.
     limits_deg: [[f64; 2]; trajeto_kin::DOF],
-    animation: Option<AnimationView>,
+    animation: Option<AnimationModel>,
     /// The newest [`EVENTS_SENT`] events, oldest first (the rest: `GET /api/cmk/events`).
     events: Vec<&'a EventLine>,
     /// The newest event's number: a page that missed some fetches them.
@@ -226,7 +219,7 @@ fn encode(supervisor: &Supervisor, desk: &Desk, names: &Names) -> Arc<str> {
         }),
         ad_range_v: AD_RANGE.bounds_v(),
         limits_deg: super::limits_deg(supervisor.project().robot()),
-        animation: supervisor.animation().map(|a| AnimationView { joints_deg: a.joints_deg, tcp: a.tcp }),
+        animation: supervisor.animation(),
         events: desk.events.iter().skip(desk.events.len().saturating_sub(EVENTS_SENT)).collect(),
         events_last_seq: desk.events_last_seq,
         self_test: desk.self_test.as_ref(),

@@ -11,7 +11,7 @@ use trajeto_kin::{DOF, Robot};
 
 pub(crate) use automatic::{Automatic, prepare};
 pub use automatic::{RunItem, RunOptions};
-pub(crate) use motion::{Keyboard, SpaceMouse};
+pub(crate) use motion::{Keyboard, SpaceMouse, jogged};
 
 use crate::io::InputImage;
 use crate::safety::{Drive, Measured};

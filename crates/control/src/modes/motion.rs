@@ -1,10 +1,9 @@
 //! The keyboard mode (jog steps towards a target) and the space-mouse mode (a Cartesian
 //! velocity), both through the numeric inverse kinematics from where the reference is.
 
-use nalgebra::{Rotation3, Vector3};
+use nalgebra::Vector3;
+use trajeto_kin::jog::{displaced, moved};
 use trajeto_kin::{DOF, IkOptions, LimitPolicy, Pose, Robot};
-use trajeto_sim::JogFrame;
-use trajeto_sim::jog::moved;
 
 use super::{Context, Gripper, Step};
 use crate::safety::{Drive, Measured};
@@ -44,6 +43,31 @@ fn toward(robot: &Robot, from: &[f64; DOF], to: &[f64; DOF], fraction: f64, dt_s
     std::array::from_fn(|i| from[i] + scale * (to[i] - from[i]))
 }
 
+/// `from_deg` moved by one jog step, or why not (a joint beyond its limit, a Cartesian step out
+/// of reach): refused, never clamped. The keyboard mode's target and the animation's model
+/// both move so.
+pub(crate) fn jogged(robot: &Robot, from_deg: &[f64; DOF], jog: Jog) -> Result<[f64; DOF], Refusal> {
+    match jog {
+        Jog::Joint { joint, step_deg } => {
+            let (Some(q), Some(j)) = (from_deg.get(joint), robot.joints().get(joint)) else {
+                return Err(Refusal::NoJoint { joint });
+            };
+            let (min_deg, max_deg) = (j.min_rad.to_degrees(), j.max_rad.to_degrees());
+            let value_deg = q + step_deg;
+            if !(min_deg..=max_deg).contains(&value_deg) {
+                return Err(Refusal::BeyondLimit { joint: joint + 1, value_deg, min_deg, max_deg });
+            }
+            let mut to_deg = *from_deg;
+            to_deg[joint] = value_deg;
+            Ok(to_deg)
+        }
+        Jog::Cartesian { axis, step, frame } => {
+            let pose = robot.tcp_pose(&from_deg.map(f64::to_radians));
+            solve(robot, &moved(&pose, axis.min(5), step, frame), from_deg).ok_or(Refusal::Unreachable)
+        }
+    }
+}
+
 /// Keyboard mode: a target the reference moves to at the jog speed.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Keyboard {
@@ -62,29 +86,10 @@ impl Keyboard {
         Self { target_deg, gripper: Gripper::holding(gripper_percent) }
     }
 
-    /// Moves the target by one jog step, or refuses it (a joint beyond its limit, a Cartesian
-    /// step out of reach) and the target stays: refused, never clamped.
+    /// Moves the target by one jog step, or refuses it and the target stays.
     pub fn jog(&mut self, robot: &Robot, jog: Jog) -> Result<(), Refusal> {
-        match jog {
-            Jog::Joint { joint, step_deg } => {
-                let (Some(q), Some(j)) = (self.target_deg.get_mut(joint), robot.joints().get(joint)) else {
-                    return Err(Refusal::NoJoint { joint });
-                };
-                let (min_deg, max_deg) = (j.min_rad.to_degrees(), j.max_rad.to_degrees());
-                let value_deg = *q + step_deg;
-                if !(min_deg..=max_deg).contains(&value_deg) {
-                    return Err(Refusal::BeyondLimit { joint: joint + 1, value_deg, min_deg, max_deg });
-                }
-                *q = value_deg;
-                Ok(())
-            }
-            Jog::Cartesian { axis, step, frame } => {
-                let pose = robot.tcp_pose(&self.target_deg.map(f64::to_radians));
-                let q = solve(robot, &moved(&pose, axis.min(5), step, frame), &self.target_deg);
-                self.target_deg = q.ok_or(Refusal::Unreachable)?;
-                Ok(())
-            }
-        }
+        self.target_deg = jogged(robot, &self.target_deg, jog)?;
+        Ok(())
     }
 
     pub fn gripper(&mut self, action: GripperAction, time_s: f64) {
@@ -141,7 +146,8 @@ impl SpaceMouse {
         let mut event = None;
         if ctx.settled && fresh && (linear.norm() > 0.0 || angular.norm() > 0.0) {
             let pose = ctx.robot.tcp_pose(&ctx.from_deg.map(f64::to_radians));
-            let target = advanced(&pose, &linear, &angular, v.frame, ctx.dt_s);
+            let angular_rad = angular.map(f64::to_radians) * ctx.dt_s;
+            let target = displaced(&pose, &(linear * ctx.dt_s), &angular_rad, v.frame);
             match solve(ctx.robot, &target, &ctx.from_deg) {
                 Some(q) => {
                     reference_deg = q;
@@ -160,15 +166,5 @@ impl SpaceMouse {
             rotation_rate_deg_s: self.gripper.rate_deg_s,
         };
         Ok(Step { drive, event, then: None })
-    }
-}
-
-/// `pose` moved for `dt_s` at `linear_mm_s` and turned at `angular_deg_s` about axes of
-/// `frame` (through the TCP).
-fn advanced(pose: &Pose, linear_mm_s: &Vector3<f64>, angular_deg_s: &Vector3<f64>, frame: JogFrame, dt_s: f64) -> Pose {
-    let turn = *Rotation3::from_scaled_axis(angular_deg_s.map(f64::to_radians) * dt_s).matrix();
-    match frame {
-        JogFrame::World => Pose::from_parts(turn * pose.rotation, pose.position_mm + linear_mm_s * dt_s),
-        JogFrame::Tool => Pose::from_parts(pose.rotation * turn, pose.position_mm + pose.rotation * linear_mm_s * dt_s),
     }
 }
