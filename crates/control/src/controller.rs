@@ -1,9 +1,11 @@
 //! The control loop: a fixed-rate cycle on its own thread — read the I/O, convert it through the
 //! calibration, forward kinematics, the active mode, the safety layer, write the outputs — that
-//! publishes a [`Snapshot`] per cycle. Inside a cycle nothing allocates and nothing waits but the
-//! one exchange with the board: commands arrive through a bounded queue (each with the channel
-//! its verdict goes back on: done, or the [`Refusal`]), snapshots leave through [`Latest`],
-//! events and records through bounded queues that drop (and count) rather than block.
+//! publishes a [`Snapshot`] per cycle. Inside a cycle nothing allocates, nothing is freed and
+//! nothing waits but the one exchange with the board: commands arrive through a bounded queue
+//! (each with the channel its verdict goes back on: done, or the [`Refusal`]), snapshots leave
+//! through [`Latest`], events and records through bounded queues that drop (and count) rather
+//! than block, and what the loop is done with (a finished mode, a refused run) goes back to the
+//! supervisor's janitor to be freed ([`Leftovers`]). `controller/no_alloc.rs` proves it.
 //!
 //! Tolerance: a cycle without a fresh sample (the board's answer is late or lost) is *held*:
 //! the safety layer does not judge it (an old reading would look like a joint standing still),
@@ -13,6 +15,9 @@
 //! exception). The next fresh cycle moves the mode on by the wall-clock time since the last
 //! one (up to five periods), so the trajectory catches up within the speed limits; what a
 //! longer gap leaves uncredited is reported as the run's `slowed_s`.
+
+#[cfg(test)]
+mod no_alloc;
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -26,6 +31,7 @@ use crate::calibration::Calibration;
 use crate::io::map::DA_RANGES;
 use crate::io::{InputImage, IoBoard, LinkFault, OutputImage, SampleTime};
 use crate::latest::Latest;
+use crate::leftovers::{Leftover, Leftovers};
 use crate::modes::{Active, Automatic, Context, Keyboard, ModeConfig, SpaceMouse};
 use crate::recorder::{Clock, Feed, Record};
 use crate::safety::{Approved, CycleFacts, Drive, Measured, SafetyConfig, SafetyLayer};
@@ -113,6 +119,7 @@ pub(crate) struct Controller {
     estop: Arc<AtomicBool>,
     events: SyncSender<TimedEvent>,
     latest: Arc<Latest<Snapshot>>,
+    leftovers: Leftovers,
     recording: Feed,
     /// What the mode asked for this cycle, before the safety layer, for the recording.
     demand: Option<Drive>,
@@ -155,6 +162,8 @@ pub(crate) struct Wiring {
     pub lock: Arc<LockWord>,
     /// The loop's time and its recordings' (the supervisor stamps commands by it).
     pub clock: Clock,
+    /// Where what the loop is done with goes to be freed.
+    pub leftovers: Leftovers,
 }
 
 impl Controller {
@@ -169,6 +178,7 @@ impl Controller {
             estop: wiring.estop,
             events: wiring.events,
             latest: wiring.latest,
+            leftovers: wiring.leftovers,
             recording: Feed::default(),
             demand: None,
             lock: wiring.lock,
@@ -217,7 +227,8 @@ impl Controller {
     /// also an interrupted one).
     fn hand_over(&mut self, next: Active, time_s: f64) {
         let from = self.active.mode();
-        self.active = next;
+        let done = std::mem::replace(&mut self.active, next);
+        self.leftovers.give(Leftover::Mode(done));
         let to = self.active.mode();
         if from != to {
             self.emit(Event::ModeChanged { from, to }, time_s);
@@ -235,8 +246,7 @@ impl Controller {
         if let Active::Automatic(run) = &self.active {
             let summary = run.summary(RunEnd::Stopped { reason });
             self.emit(Event::RunFinished { summary }, time_s);
-            self.active = Active::Idle;
-            self.emit(Event::ModeChanged { from: Mode::Automatic, to: Mode::Idle }, time_s);
+            self.hand_over(Active::Idle, time_s);
         } else {
             self.switch(Active::Idle, time_s);
         }
@@ -290,10 +300,16 @@ impl Controller {
                 self.switch(next, time_s);
             }
             LoopCommand::Run(mut automatic) => {
-                let m = needs_arm()?;
-                let gripper_percent = self.safety.gripper_hold(&m);
-                if !automatic.begin(&m, self.modes.start_tolerance_deg, gripper_percent) {
-                    return Err(Refusal::ArmMoved);
+                let begun = needs_arm().and_then(|m| {
+                    let gripper_percent = self.safety.gripper_hold(&m);
+                    match automatic.begin(&m, self.modes.start_tolerance_deg, gripper_percent) {
+                        true => Ok(()),
+                        false => Err(Refusal::ArmMoved),
+                    }
+                });
+                if let Err(refusal) = begun {
+                    self.leftovers.give(Leftover::Mode(Active::Automatic(automatic)));
+                    return Err(refusal);
                 }
                 self.run_timing = Timing::default();
                 self.switch(Active::Automatic(automatic), time_s);
@@ -314,6 +330,7 @@ impl Controller {
                 // The loopback disconnects the arm, so a protective stop (a broken channel, say)
                 // does not keep the test from finding its cause; an emergency stop does.
                 if stopped.is_some_and(|s| s.reason.is_emergency()) {
+                    self.leftovers.give(Leftover::Mode(Active::SelfTest(test)));
                     return Err(Refusal::EmergencyLatched);
                 }
                 if self.safety.acknowledge() {
@@ -321,9 +338,16 @@ impl Controller {
                 }
                 self.switch(Active::SelfTest(test), time_s);
             }
-            LoopCommand::SetCalibration(calibration) => self.safety.set_calibration(*calibration),
+            LoopCommand::SetCalibration(calibration) => {
+                self.safety.set_calibration(*calibration);
+                self.leftovers.give(Leftover::Command(LoopCommand::SetCalibration(calibration)));
+            }
             LoopCommand::SetSafety(config) => self.safety.set_config(config),
-            LoopCommand::SetRecorder(recorder) => self.recording.set(recorder, time_s),
+            LoopCommand::SetRecorder(recorder) => {
+                if let Some(done) = self.recording.set(recorder, time_s) {
+                    self.leftovers.give(Leftover::Recording(done));
+                }
+            }
             LoopCommand::ResetEmergency => {
                 if self.safety.reset_emergency() {
                     self.emit(Event::StopCleared, time_s);
@@ -392,6 +416,7 @@ impl Controller {
                     // The caller may have stopped waiting: then nobody needs the verdict.
                     if let Some(reply) = reply {
                         let _ = reply.try_send(verdict);
+                        self.leftovers.give(Leftover::Verdict(reply));
                     }
                 }
                 Err(TryRecvError::Empty) => break,
@@ -444,7 +469,9 @@ impl Controller {
         let at = (self.cycle, time_s, snapshot.unix_time_ns);
         self.recording.watch_lock(at, snapshot.lock_holder, heartbeat_age_ms, &self.lock);
         self.recording.record(Record::State { snapshot, demand: self.demand });
-        self.recording.end_cycle(time_s);
+        if let Some(done) = self.recording.end_cycle(time_s) {
+            self.leftovers.give(Leftover::Recording(done));
+        }
         self.cycle += 1;
         self.running
     }

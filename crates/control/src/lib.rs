@@ -26,6 +26,7 @@ mod controller;
 mod error;
 pub mod io;
 mod latest;
+mod leftovers;
 mod modes;
 pub mod mutex;
 mod realtime;

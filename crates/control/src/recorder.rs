@@ -166,11 +166,18 @@ pub(crate) const TAIL_S: f64 = 1.0;
 
 impl Feed {
     /// Starts feeding `sender` (a new recording), or, with `None`, lets the recording end at
-    /// `time_s` or [`TAIL_S`] after the last stop or run end, whichever is later.
-    pub fn set(&mut self, sender: Option<SyncSender<Record>>, time_s: f64) {
+    /// `time_s` or [`TAIL_S`] after the last stop or run end, whichever is later. The queue it
+    /// let go of, if any, is the caller's to free.
+    pub fn set(&mut self, sender: Option<SyncSender<Record>>, time_s: f64) -> Option<SyncSender<Record>> {
         match sender {
-            Some(sender) => *self = Self { sender: Some(sender), last_end_s: self.last_end_s, ..Self::default() },
-            None => self.end_at_s = Some(self.last_end_s.map_or(time_s, |t| (t + TAIL_S).max(time_s))),
+            Some(sender) => {
+                let fresh = Self { sender: Some(sender), last_end_s: self.last_end_s, ..Self::default() };
+                std::mem::replace(self, fresh).sender
+            }
+            None => {
+                self.end_at_s = Some(self.last_end_s.map_or(time_s, |t| (t + TAIL_S).max(time_s)));
+                None
+            }
         }
     }
 
@@ -213,12 +220,14 @@ impl Feed {
         }));
     }
 
-    /// The end of the cycle at `time_s`: a recording whose end came lets go of its queue.
-    pub fn end_cycle(&mut self, time_s: f64) {
+    /// The end of the cycle at `time_s`: a recording whose end came lets go of its queue (the
+    /// caller's to free).
+    pub fn end_cycle(&mut self, time_s: f64) -> Option<SyncSender<Record>> {
         if self.end_at_s.is_some_and(|t| time_s >= t) {
-            self.sender = None;
             self.end_at_s = None;
+            return self.sender.take();
         }
+        None
     }
 
     pub fn dropped(&self) -> u64 {

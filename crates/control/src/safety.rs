@@ -273,6 +273,7 @@ impl SafetyLayer {
     /// automatic tests, `tests`).
     pub fn new(config: SafetyConfig, calibration: Calibration, checker: Checker, tests: Vec<CollisionTest>) -> Self {
         let robot = checker.robot().clone();
+        let body = checker.posed_body();
         Self {
             channels: ChannelMonitor::new(&robot, &calibration, config),
             follow: follows(&robot, &config),
@@ -283,7 +284,7 @@ impl SafetyLayer {
             robot,
             calibration,
             checker,
-            body: PosedBody::new(),
+            body,
             tests,
             previous: None,
             computer_reference: None,

@@ -23,6 +23,7 @@ use crate::calibration::Calibration;
 use crate::controller::{Controller, LoopCommand, Queued, Verdict, Wiring, run_loop};
 use crate::io::IoBoard;
 use crate::latest::Latest;
+use crate::leftovers::{Leftovers, janitor};
 use crate::modes::{ModeConfig, RunItem, RunOptions, jogged, prepare};
 use crate::mutex;
 use crate::realtime::Realtime;
@@ -130,6 +131,8 @@ impl Supervisor {
         let safety =
             SafetyLayer::new(config.safety, config.calibration, project.checker().clone(), project.automatic_tests());
         let clock = Clock::start();
+        let (leftovers, bin) = Leftovers::new();
+        let janitor = janitor(bin).map_err(ControlError::Thread)?;
         let wiring = Wiring {
             commands: command_rx,
             estop: estop.clone(),
@@ -137,6 +140,7 @@ impl Supervisor {
             latest: latest.clone(),
             lock: access.word(),
             clock,
+            leftovers,
         };
         let controller = Controller::new(board, safety, config.modes, config.rate_hz, wiring);
         let period = Duration::from_secs_f64(1.0 / config.rate_hz);
@@ -150,9 +154,12 @@ impl Supervisor {
                 let applied = realtime.apply_to_thread();
                 let refused = applied.is_err();
                 let _ = scheduled_tx.send(applied);
-                if !refused {
-                    run_loop(controller, period, spin);
+                match refused {
+                    true => drop(controller),
+                    false => run_loop(controller, period, spin),
                 }
+                // The controller is gone, and with it the janitor's queue: the janitor ends.
+                let _ = janitor.join();
             })
             .map_err(ControlError::Thread)?;
         // The loop runs only as it was asked to (a refused priority is the caller's error).

@@ -368,7 +368,7 @@ impl Checker {
     }
 
     /// [`Checker::any_contact`] reusing `body`'s buffers: allocation-free once `body` has
-    /// been used with this checker.
+    /// been used with this checker, or was made by [`Checker::posed_body`].
     pub fn any_contact_with(
         &self,
         body: &mut PosedBody,
@@ -401,6 +401,13 @@ impl Checker {
             parts: hit.parts.map(|s| self.name_of(s)),
             distance_mm: hit.distance_mm,
         })
+    }
+
+    /// A body with its buffers sized for this checker, so that even the first check with it
+    /// allocates nothing (a control loop's first cycle in a mode).
+    pub fn posed_body(&self) -> PosedBody {
+        let n = self.moving.len();
+        PosedBody { poses: vec![Pose::IDENTITY; n], envelopes: vec![Envelope::new(Default::default(), 0.0); n] }
     }
 
     fn pose(&self, body: &mut PosedBody, q: &JointVector) {

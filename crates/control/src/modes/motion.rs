@@ -9,20 +9,29 @@ use super::{Context, Gripper, Step};
 use crate::safety::{Drive, Measured};
 use crate::state::{Event, GripperAction, Jog, Refusal, StopReason, Velocity};
 
-/// The inverse kinematics of a jog: tight tolerances, joints held at their limits.
+/// The in-cycle inverse kinematics' budget: iterations per solve, and no restarts (the
+/// off-line solver's 7 restarts would be up to 400 iterations, a large share of a 1 kHz
+/// cycle). A space-mouse step (a millimetre or two) converges in two or three; a keyboard
+/// step (up to 100 mm, 5° per iteration) in about twenty.
+pub(crate) const IK_ITERATIONS: usize = 50;
+
+/// The inverse kinematics of a jog: tight tolerances, joints held at their limits, within
+/// [`IK_ITERATIONS`].
 fn ik_options() -> IkOptions {
     IkOptions {
         position_tolerance_mm: 0.01,
         orientation_tolerance_deg: 0.01,
-        max_iterations: 50,
+        max_iterations: IK_ITERATIONS,
         limits: LimitPolicy::Hold,
         max_step_deg: Some(5.0),
+        restarts: 0,
         ..IkOptions::default()
     }
 }
 
-/// The joints (deg) that put the TCP at `target`, solved from `seed_deg`; `None` if the pose is
-/// out of reach.
+/// The joints (deg) that put the TCP at `target`, solved from `seed_deg` within the budget;
+/// `None` if the pose is out of reach or the budget ran out (the caller then does not move:
+/// a jog is refused, a space-mouse step is held with an `unreachable` event).
 fn solve(robot: &Robot, target: &Pose, seed_deg: &[f64; DOF]) -> Option<[f64; DOF]> {
     let seed = seed_deg.map(f64::to_radians);
     let solution = robot.ik_numeric(target, &seed, &ik_options()).ok()?;
