@@ -2,13 +2,14 @@
 //!
 //!     cargo run --release -p trajeto-control --example supervisor_bench -- jitter 100 60
 //!     cargo run --release -p trajeto-control --example supervisor_bench -- faults 20
-//!     cargo run --release -p trajeto-control --example supervisor_bench -- tracking 50
+//!     cargo run --release -p trajeto-control --example supervisor_bench -- tracking 50 [ideal]
 //!
 //! `jitter RATE SECONDS`: the loop at RATE Hz for SECONDS, every cycle recorded (MCAP) and read
 //! back: the period's deviation from nominal (p50, p99, max), the Modbus exchanges' times, the
 //! cycles lost. `faults N`: N link drops and N emergency stops, the time from each to the stop
-//! command and to the rig's coils dropping. `tracking SPEED`: the Chapter 8 rectangle planned
-//! for the Kraft, sent at SPEED %, its tracking error per joint.
+//! command and to the rig's coils dropping. `tracking SPEED [SERVO]`: the Chapter 8 rectangle
+//! planned for the Kraft, sent at SPEED %, its tracking error per joint, on the rig's servo
+//! model SERVO (`hydraulic`, the default, or `ideal`).
 
 // A measuring program: its output is its result.
 #![allow(clippy::print_stdout)]
@@ -20,7 +21,7 @@ use std::time::{Duration, Instant};
 use trajeto_app::Project;
 use trajeto_control::access::{AccessControl, LockToken};
 use trajeto_control::io::{ModbusBoard, ModbusOptions};
-use trajeto_control::rig::{Fault, Rig, RigConfig};
+use trajeto_control::rig::{Fault, Rig, RigConfig, Servo};
 use trajeto_control::state::{Event, Jog, Mode, ModeStatus, StopReason};
 use trajeto_control::{ControllerConfig, RunItem, RunOptions, Supervisor};
 use trajeto_io::Disk;
@@ -38,9 +39,10 @@ struct Bench {
     operator: trajeto_control::access::OperatorToken,
 }
 
-fn start(faults: Vec<Fault>, rate_hz: f64, spin_us: u64) -> Result<Bench, Error> {
+fn start(faults: Vec<Fault>, servo: Servo, rate_hz: f64, spin_us: u64) -> Result<Bench, Error> {
     let robot = Robot::builtin("kraft")?;
-    let rig = Rig::start("127.0.0.1:0".parse()?, &robot, RigConfig { faults, ..RigConfig::for_robot(&robot) }, None)?;
+    let rig =
+        Rig::start("127.0.0.1:0".parse()?, &robot, RigConfig { faults, servo, ..RigConfig::for_robot(&robot) }, None)?;
     let board = ModbusBoard::connect(rig.address(), ModbusOptions::default())?;
     let access = AccessControl::new(Duration::from_secs(2));
     let operator = access.add_operator("bench")?;
@@ -68,7 +70,7 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 }
 
 fn jitter(rate_hz: f64, seconds: f64, spin_us: u64) -> Result<(), Error> {
-    let bench = start(Vec::new(), rate_hz, spin_us)?;
+    let bench = start(Vec::new(), Servo::default(), rate_hz, spin_us)?;
     let path = std::env::temp_dir().join(format!("trajeto-jitter-{}.mcap", std::process::id()));
     bench.supervisor.start_recording(&bench.lock, &path)?;
     bench.supervisor.set_mode(&bench.lock, Mode::Keyboard)?;
@@ -138,7 +140,7 @@ fn summary(name: &str, mut ms: Vec<f64>) {
 fn faults(n: usize) -> Result<(), Error> {
     let (mut to_stop, mut to_coils) = (Vec::new(), Vec::new());
     for _ in 0..n {
-        let bench = start(vec![Fault::LinkDropAfter { after_s: 1.0 }], 100.0, 0)?;
+        let bench = start(vec![Fault::LinkDropAfter { after_s: 1.0 }], Servo::default(), 100.0, 0)?;
         let dropped_at = loop {
             if bench.rig.state().link_dropped {
                 break Instant::now();
@@ -158,7 +160,7 @@ fn faults(n: usize) -> Result<(), Error> {
     summary("to the rig's coils off (its watchdog)", to_coils);
     let (mut to_command, mut to_coils) = (Vec::new(), Vec::new());
     for _ in 0..n {
-        let bench = start(Vec::new(), 100.0, 0)?;
+        let bench = start(Vec::new(), Servo::default(), 100.0, 0)?;
         bench.supervisor.set_mode(&bench.lock, Mode::Keyboard)?;
         bench.supervisor.wait_until(Duration::from_secs(2), |s| s.status == ModeStatus::Keyboard).ok_or("no mode")?;
         bench.hold(0.2)?;
@@ -177,13 +179,14 @@ fn faults(n: usize) -> Result<(), Error> {
     Ok(())
 }
 
-fn tracking(speed_percent: f64) -> Result<(), Error> {
+fn tracking(speed_percent: f64, servo_name: &str) -> Result<(), Error> {
+    let servo = Servo::named(servo_name).ok_or("the servo model is hydraulic or ideal")?;
     let robot = Robot::builtin("kraft")?;
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/chapter8/kraft_rectangle.toml");
     let task = Task::from_file(root)?;
     let planned = plan(&robot, &task, &PlanOptions::default(), &mut Job::unattended())?;
     let trajectory = Trajectory::from_radians(Header::named("rectangle"), &planned.points);
-    let bench = start(Vec::new(), 100.0, 0)?;
+    let bench = start(Vec::new(), servo, 100.0, 0)?;
     let items = vec![RunItem::new("rectangle", &trajectory, None)];
     bench.supervisor.run(&bench.lock, items, RunOptions { speed_percent })?;
     loop {
@@ -193,7 +196,7 @@ fn tracking(speed_percent: f64) -> Result<(), Error> {
         {
             let errors: Vec<String> = summary.max_tracking_error_deg.iter().map(|e| format!("{e:.2}")).collect();
             println!(
-                "rectangle at {speed_percent} %: {:?} after {:.2} s, {} points; max tracking error J1…J6 {} °",
+                "rectangle at {speed_percent} % ({servo_name} servo): {:?} after {:.2} s, {} points; max tracking error J1…J6 {} °",
                 summary.end,
                 summary.duration_s,
                 summary.points,
@@ -210,7 +213,7 @@ fn main() -> Result<(), Error> {
     match args.first().map(String::as_str) {
         Some("jitter") => jitter(number(1, 100.0), number(2, 60.0), number(3, 0.0) as u64),
         Some("faults") => faults(number(1, 20.0) as usize),
-        Some("tracking") => tracking(number(1, 50.0)),
-        _ => Err("give jitter RATE SECONDS [SPIN_US], faults N or tracking SPEED".into()),
+        Some("tracking") => tracking(number(1, 50.0), args.get(2).map_or("hydraulic", String::as_str)),
+        _ => Err("give jitter RATE SECONDS [SPIN_US], faults N or tracking SPEED [hydraulic|ideal]".into()),
     }
 }

@@ -18,6 +18,7 @@ mod model;
 mod notice;
 mod server;
 mod service;
+mod servo;
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -37,6 +38,7 @@ pub use fault::{Fault, NOISY_LSB};
 pub use model::{Happening, Model, RigState};
 pub use notice::Notice;
 pub use server::MAX_CONNECTIONS;
+pub use servo::{Hydraulics, Servo};
 
 use crate::ControlError;
 use crate::calibration::Calibration;
@@ -72,6 +74,9 @@ pub struct RigConfig {
     pub servo_gain_per_s: f64,
     /// The servo valves' first-order lag, s. Default 0.03.
     pub valve_lag_s: f64,
+    /// The joints' valves and actuators behind the MSC. Default [`Servo::Hydraulic`] with
+    /// [`Hydraulics::default`]; [`Servo::Ideal`] is the linear model of before.
+    pub servo: Servo,
     /// Each joint's drift under pressure (leaking valves), deg/s. Default a few hundredths.
     pub drift_deg_s: [f64; DOF],
     /// How fast the master arm moves to its targets, deg/s. Default 90.
@@ -92,11 +97,17 @@ impl RigConfig {
             seed: 1,
             servo_gain_per_s: 15.0,
             valve_lag_s: 0.03,
+            servo: Servo::default(),
             drift_deg_s: [0.02, -0.03, 0.03, -0.02, 0.02, -0.02],
             master_speed_deg_s: 90.0,
             start_deg: robot.home().map(f64::to_degrees),
             pots: Calibration::nominal(robot),
         }
+    }
+
+    /// What the rig cannot run on: for now the servo's parameters.
+    pub fn validate(&self) -> Result<(), ControlError> {
+        self.servo.validate()
     }
 }
 
@@ -194,6 +205,7 @@ impl Rig {
     /// Starts a rig for `robot` listening on `bind` (port 0 picks a free port: see
     /// [`Rig::address`]), logging to `log` if given.
     pub fn start(bind: SocketAddr, robot: &Robot, config: RigConfig, log: Option<&Path>) -> Result<Rig, ControlError> {
+        config.validate()?;
         let log = match log {
             Some(path) => Some(BufWriter::new(File::create(path).map_err(|e| trajeto_io::FileError::write(path, e))?)),
             None => None,
@@ -203,10 +215,12 @@ impl Rig {
             .map_err(|source| ControlError::Bind { address: bind.to_string(), source })?;
         let address =
             listener.local_addr().map_err(|source| ControlError::Bind { address: bind.to_string(), source })?;
-        let faults = config.faults.clone();
+        let (faults, servo) = (config.faults.clone(), config.servo);
         let (notices_tx, notices) = sync_channel(NOTICES_QUEUED);
         let mut core = Core::new(Model::new(robot, config), log, notices_tx);
-        core.log(json!({ "t_s": 0.0, "event": "start", "address": address.to_string(), "faults": faults }));
+        core.log(
+            json!({ "t_s": 0.0, "event": "start", "address": address.to_string(), "faults": faults, "servo": servo }),
+        );
         let core = Arc::new(Mutex::new(core));
         let running = Arc::new(AtomicBool::new(true));
         let (stop_server, stopped) = tokio::sync::oneshot::channel::<()>();

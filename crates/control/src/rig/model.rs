@@ -1,4 +1,5 @@
-//! The simulated Kraft cell: the slave's hydraulic joints under the analog PD servo (the MSC),
+//! The simulated Kraft cell: the slave's hydraulic joints under the analog PD servo (the MSC,
+//! its valves and actuators in `servo.rs`),
 //! the master arm, the KMC switch, the potentiometers seen through the 12-bit A/D board and the
 //! loopback relay of the self-test. It steps on the rig's own clock; the Modbus service samples
 //! and drives it between steps.
@@ -8,6 +9,7 @@ use std::net::SocketAddr;
 use serde::Serialize;
 use trajeto_kin::{DOF, Robot};
 
+use super::servo::Actuator;
 use super::{Fault, RigConfig};
 use crate::calibration::Calibration;
 use crate::io::map::{AD_RANGE, DA_RANGES, ai, ao, coil, di, loopback_source};
@@ -64,7 +66,7 @@ pub struct Model {
     max_speed_deg_s: [f64; DOF],
     time_s: f64,
     slave_deg: [f64; DOF],
-    slave_speed_deg_s: [f64; DOF],
+    actuators: [Actuator; DOF],
     gripper_percent: f64,
     rotation_deg: f64,
     master_deg: [f64; DOF],
@@ -100,7 +102,7 @@ impl Model {
             max_speed_deg_s: std::array::from_fn(|i| joints[i].max_speed_rad_s.to_degrees()),
             time_s: 0.0,
             slave_deg: start,
-            slave_speed_deg_s: [0.0; DOF],
+            actuators: [Actuator::at_rest(); DOF],
             gripper_percent: 50.0,
             rotation_deg: 0.0,
             master_deg: start,
@@ -206,16 +208,16 @@ impl Model {
                 Some((joint, deg)) if joint == i => deg,
                 _ => self.slave_deg[i],
             };
-            let wanted = (self.config.servo_gain_per_s * (reference - sensed))
-                .clamp(-self.max_speed_deg_s[i], self.max_speed_deg_s[i]);
+            let wanted = self.config.servo_gain_per_s * (reference - sensed);
             if pressurised {
-                self.slave_speed_deg_s[i] += (wanted - self.slave_speed_deg_s[i]) * lag;
-                let moved = self.slave_deg[i] + (self.slave_speed_deg_s[i] + self.config.drift_deg_s[i]) * dt_s;
+                let (servo, drift) = (&self.config.servo, self.config.drift_deg_s[i]);
+                let rate = self.actuators[i].step(servo, wanted, self.max_speed_deg_s[i], lag, drift);
+                let moved = self.slave_deg[i] + rate * dt_s;
                 let (lo, hi) = (self.min_deg[i] - STOP_BEYOND_LIMITS_DEG, self.max_deg[i] + STOP_BEYOND_LIMITS_DEG);
                 self.slave_deg[i] = moved.clamp(lo, hi);
             } else {
                 // Without pressure the valves hold the joint where it is.
-                self.slave_speed_deg_s[i] = 0.0;
+                self.actuators[i] = Actuator::at_rest();
             }
         }
         if pressurised {
@@ -381,7 +383,7 @@ impl Model {
         RigState {
             time_s: self.time_s,
             slave_deg: self.slave_deg,
-            slave_speed_deg_s: self.slave_speed_deg_s,
+            slave_speed_deg_s: self.actuators.map(|a| a.speed_deg_s()),
             gripper_percent: self.gripper_percent,
             rotation_deg: self.rotation_deg,
             master_deg: self.master_deg,

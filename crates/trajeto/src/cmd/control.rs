@@ -12,7 +12,7 @@ use clap::builder::{PossibleValuesParser, TypedValueParser};
 use serde::Serialize;
 use trajeto_app::{Given, Project};
 use trajeto_control::io::parse_modbus_url;
-use trajeto_control::rig::{Fault, Rig, RigConfig};
+use trajeto_control::rig::{Fault, Rig, RigConfig, Servo};
 use trajeto_control::selftest::SelfTestOptions;
 use trajeto_control::state::{GripperAction, RunEnd};
 use trajeto_control::{Connection, RunItem, RunOptions, run_once, self_test_once};
@@ -39,6 +39,11 @@ pub struct RigArgs {
     /// noisy-channel=N. May be repeated.
     #[arg(long, value_name = "KIND=VALUE")]
     fault: Vec<Fault>,
+    /// The joints' servo model: `hydraulic` (spool overlap, stiction and friction, a flow the
+    /// supply pressure bounds, at their documented defaults) or `ideal` (a linear valve: the
+    /// rig's model before issue 18, whose tracking is optimistic).
+    #[arg(long, default_value = "hydraulic", value_parser = servo())]
+    servo: Servo,
     /// Record every request received and what the rig did, as JSON lines.
     #[arg(long, value_name = "FILE.jsonl")]
     log: Option<PathBuf>,
@@ -49,7 +54,12 @@ pub struct RigArgs {
 
 pub fn rig(args: RigArgs, out: &mut Out) -> CliResult<Outcome> {
     let robot = Robot::builtin("kraft")?;
-    let config = RigConfig { watchdog_ms: args.watchdog_ms, faults: args.fault, ..RigConfig::for_robot(&robot) };
+    let config = RigConfig {
+        watchdog_ms: args.watchdog_ms,
+        faults: args.fault,
+        servo: args.servo,
+        ..RigConfig::for_robot(&robot)
+    };
     let rig = Rig::start(args.bind, &robot, config, args.log.as_deref())?;
     let notices = rig.take_notices();
     writeln!(out, "rig listening on {}", rig.address())?;
@@ -90,6 +100,11 @@ impl Io {
         connection.config.realtime = self.realtime.realtime();
         Ok(connection)
     }
+}
+
+fn servo() -> impl TypedValueParser<Value = Servo> {
+    // The parser admits the names only.
+    PossibleValuesParser::new(Servo::NAMES).map(|name| Servo::named(&name).unwrap_or_default())
 }
 
 fn gripper() -> impl TypedValueParser<Value = GripperAction> {
