@@ -115,6 +115,9 @@ async function explained(page, waiting) {
 async function mode(page, name, shown) {
   await explained(page, page.getByTestId(`mode-${name}`).click());
   await explained(page, until(() => text(page, 'mode'), (t) => t === `mode ${shown}`, `mode ${shown}`));
+  // The loop's lifecycle follows: inactive when idle, active when a mode drives.
+  const lifecycle = name === 'idle' ? 'loop inactive' : 'loop active';
+  await explained(page, until(() => text(page, 'lifecycle'), (t) => t === lifecycle, lifecycle));
 }
 
 async function leave(page) {
@@ -317,6 +320,7 @@ export const scenarios = {
     assert.ok(await page.getByTestId('said-mode').evaluate((line) => line.classList.contains('error')), 'in red');
     assert.equal(await text(page, 'message'), said, 'the header says the same, not "you hold the control lock"');
     assert.equal(await text(page, 'mode'), 'mode idle');
+    await until(() => text(page, 'lifecycle'), (t) => t === 'loop error', 'a latched stop is the lifecycle\'s error');
     await page.getByTestId('estop-reset').click();
     await until(() => text(page, 'stop-state'), (t) => /no stop/.test(t), 'reset');
     await mode(page, 'keyboard', 'keyboard');

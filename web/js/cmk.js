@@ -20,7 +20,7 @@ const CARTESIAN = ['x', 'y', 'z', 'ψ', 'θ', 'φ'];
 const JOINTS = ['J1', 'J2', 'J3', 'J4', 'J5', 'J6'];
 const KEYS = { q: [0, 1], a: [0, -1], w: [1, 1], s: [1, -1], e: [2, 1], d: [2, -1], r: [3, 1], f: [3, -1], t: [4, 1], g: [4, -1], y: [5, 1], h: [5, -1] };
 /// The event kinds the log can be filtered by (README, "Supervisor (CMK)").
-const EVENT_KINDS = ['mode_changed', 'stopped', 'stop_cleared', 'refused', 'run_finished', 'self_test_finished', 'unreachable', 'channel_fault'];
+const EVENT_KINDS = ['mode_changed', 'lifecycle', 'link', 'stopped', 'stop_cleared', 'refused', 'run_finished', 'self_test_finished', 'unreachable', 'channel_fault'];
 /// As many as the server keeps.
 const EVENTS_KEPT = 1000;
 const HEARTBEAT_MS = 500;
@@ -143,6 +143,10 @@ function eventText(event) {
   switch (event.kind) {
     case 'mode_changed':
       return t('cmk.event.mode_changed', { from: modeName(p.from), to: modeName(p.to) });
+    case 'lifecycle':
+      return t('cmk.event.lifecycle', { from: word('cmk.lifecycle', p.from), to: word('cmk.lifecycle', p.to) });
+    case 'link':
+      return p.connected ? t('cmk.event.link_up', { connections: p.connections }) : t('cmk.event.link_down');
     case 'stopped':
       return t('cmk.event.stopped', { reason: stopText(p.reason, p.text || event.text) });
     case 'stop_cleared':
@@ -381,6 +385,11 @@ function renderLines(state, mine) {
     : t('cmk.kmc.unknown');
   set($('kmc'), { textContent: kmc });
   set($('mode'), { textContent: t('cmk.mode.shown', { mode: modeName(state.mode) }) });
+  const lifecycle = state.snapshot?.lifecycle;
+  set($('lifecycle'), {
+    textContent: lifecycle ? t('cmk.lifecycle.shown', { state: word('cmk.lifecycle', lifecycle) }) : '—',
+    className: lifecycle === 'error' || lifecycle === 'unconfigured' ? 'off' : '',
+  });
   const holder = state.holder;
   const held = holder
     ? [t('cmk.holder', { name: holder.name }), holder.alive ? null : t('cmk.holder.lapsed'), mine ? t('cmk.holder.you') : null].filter(Boolean).join(' ')

@@ -685,7 +685,8 @@ fn issue_16_the_event_log_keeps_the_last_thousand_and_answers_after_a_number() {
     let seqs: Vec<u64> = all.iter().map(|e| e["seq"].as_u64().unwrap()).collect();
     assert!(seqs.windows(2).all(|w| w[1] == w[0] + 1), "oldest first, none missing");
     assert!(*seqs.last().unwrap() >= last && seqs[0] == seqs[999] - 999);
-    let refusal = &all[999];
+    // The newest refusal (a link event can come after it on a loaded machine: a reconnect).
+    let refusal = all.iter().rev().find(|e| e["kind"] == "refused").unwrap();
     assert_eq!(
         (refusal["kind"].as_str(), refusal["params"]["reason_kind"].as_str()),
         (Some("refused"), Some("wrong_mode"))

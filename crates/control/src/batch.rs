@@ -5,13 +5,14 @@ use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
+use serde::Serialize;
 use trajeto_app::Project;
 
 use crate::access::{AccessControl, LockToken};
 use crate::io::{ModbusBoard, ModbusOptions};
 use crate::modes::{RunItem, RunOptions};
 use crate::selftest::{SelfTestOptions, SelfTestReport};
-use crate::state::{Event, Mode, RunEnd, RunSummary};
+use crate::state::{Event, Lifecycle, Mode, RunEnd, RunSummary, TimedEvent};
 use crate::{ControlError, ControllerConfig, Supervisor};
 
 /// How often a one-shot session sends its heartbeat.
@@ -42,6 +43,31 @@ impl Connection {
     }
 }
 
+/// A run as a command line reports it: its summary, and the loop's lifecycle from the
+/// connection to the run's end.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunReport {
+    pub summary: RunSummary,
+    pub lifecycle: Vec<LifecycleStep>,
+}
+
+/// A change of the loop's lifecycle, at `time_s` on the loop's clock.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct LifecycleStep {
+    pub time_s: f64,
+    pub from: Lifecycle,
+    pub to: Lifecycle,
+}
+
+impl LifecycleStep {
+    fn of(event: &TimedEvent) -> Option<Self> {
+        match event.event {
+            Event::Lifecycle { from, to } => Some(Self { time_s: event.time_s, from, to }),
+            _ => None,
+        }
+    }
+}
+
 /// A supervisor whose only operator holds the lock.
 struct Alone {
     supervisor: Supervisor,
@@ -61,16 +87,34 @@ impl Alone {
         Ok(Self { supervisor, lock })
     }
 
-    /// Waits (heartbeating) for the first event `pick` takes, at most `timeout`.
-    fn wait_for<T>(&self, timeout: Duration, mut pick: impl FnMut(&Event) -> Option<T>) -> Result<T, ControlError> {
+    /// Waits (heartbeating) for the first event `pick` takes, at most `timeout`; the lifecycle's
+    /// changes meanwhile go into `lifecycle`.
+    fn wait_for<T>(
+        &self,
+        timeout: Duration,
+        lifecycle: &mut Vec<LifecycleStep>,
+        mut pick: impl FnMut(&Event) -> Option<T>,
+    ) -> Result<T, ControlError> {
         let deadline = Instant::now() + timeout;
         while Instant::now() < deadline {
             self.supervisor.access().heartbeat(&self.lock)?;
-            if let Some(found) = self.supervisor.next_event(HEARTBEAT).and_then(|e| pick(&e.event)) {
+            let Some(event) = self.supervisor.next_event(HEARTBEAT) else { continue };
+            lifecycle.extend(LifecycleStep::of(&event));
+            if let Some(found) = pick(&event.event) {
                 return Ok(found);
             }
         }
         Err(ControlError::NotRunning)
+    }
+
+    /// The lifecycle's changes still queued once the loop has finished the cycle it is in (a
+    /// stop changes it in the cycle that ends the run, after the run's event).
+    fn lifecycle_after(&self, lifecycle: &mut Vec<LifecycleStep>) {
+        let newest = self.supervisor.snapshot().map_or(0, |s| s.cycle);
+        self.supervisor.wait_until(HEARTBEAT, |s| s.cycle > newest);
+        while let Some(event) = self.supervisor.next_event(Duration::ZERO) {
+            lifecycle.extend(LifecycleStep::of(&event));
+        }
     }
 }
 
@@ -81,8 +125,9 @@ pub fn run_once(
     items: Vec<RunItem>,
     options: RunOptions,
     record: Option<PathBuf>,
-) -> Result<RunSummary, ControlError> {
+) -> Result<RunReport, ControlError> {
     let alone = Alone::open(connection)?;
+    let mut lifecycle = Vec::new();
     if let Some(path) = &record {
         alone.supervisor.start_recording(&alone.lock, path)?;
     }
@@ -103,16 +148,17 @@ pub fn run_once(
         },
         Err(e) => return Err(e),
         // A run lasts as long as its timing says; a day is a bound that only a stuck loop meets.
-        Ok(()) => alone.wait_for(Duration::from_secs(86_400), |e| match e {
+        Ok(()) => alone.wait_for(Duration::from_secs(86_400), &mut lifecycle, |e| match e {
             Event::RunFinished { summary } => Some(*summary),
             _ => None,
         })?,
     };
+    alone.lifecycle_after(&mut lifecycle);
     if record.is_some() {
         alone.supervisor.stop_recording(&alone.lock)?;
     }
     alone.supervisor.shutdown();
-    Ok(outcome)
+    Ok(RunReport { summary: outcome, lifecycle })
 }
 
 /// Runs the hardware self-test and gives its table.
@@ -122,7 +168,7 @@ pub fn self_test_once(connection: Connection, options: SelfTestOptions) -> Resul
     // A stop before the test began (a broken channel's, say) is what the test looks into; one
     // after it began ends it.
     let mut began = false;
-    let report = alone.wait_for(Duration::from_secs(60), |e| match e {
+    let report = alone.wait_for(Duration::from_secs(60), &mut Vec::new(), |e| match e {
         Event::ModeChanged { to: Mode::SelfTest, .. } => {
             began = true;
             None

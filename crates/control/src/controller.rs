@@ -37,7 +37,8 @@ use crate::recorder::{Clock, Feed, Record};
 use crate::safety::{Approved, CycleFacts, Drive, Measured, SafetyConfig, SafetyLayer};
 use crate::selftest::SelfTest;
 use crate::state::{
-    EstopSource, Event, GripperAction, Jog, Mode, Refusal, RunEnd, Snapshot, StopReason, TimedEvent, Velocity,
+    EstopSource, Event, GripperAction, Jog, Lifecycle, Mode, Refusal, RunEnd, Snapshot, StopReason, TimedEvent,
+    Velocity,
 };
 
 /// The master arm's A/D channels, as bits.
@@ -142,6 +143,11 @@ pub(crate) struct Controller {
     last_good: Option<Measured>,
     dropped_events: u64,
     running: bool,
+    /// The board answers (the last exchange was not refused for a link known down).
+    connected: bool,
+    /// The board's connections as the last cycle saw them.
+    connections: u64,
+    lifecycle: Lifecycle,
 }
 
 impl std::fmt::Debug for Controller {
@@ -196,6 +202,9 @@ impl Controller {
             last_good: None,
             dropped_events: 0,
             running: true,
+            connected: false,
+            connections: 0,
+            lifecycle: Lifecycle::Unconfigured,
         }
     }
 
@@ -348,6 +357,8 @@ impl Controller {
                     self.leftovers.give(Leftover::Recording(done));
                 }
             }
+            // Not while the link is down: the stop would come back with the next cycle's read.
+            LoopCommand::ResetEmergency | LoopCommand::Acknowledge if !self.connected => return Err(Refusal::NoSample),
             LoopCommand::ResetEmergency => {
                 if self.safety.reset_emergency() {
                     self.emit(Event::StopCleared, time_s);
@@ -390,6 +401,7 @@ impl Controller {
             timing.max_period_s = timing.max_period_s.max(period_s);
         }
 
+        self.watch_link(&read, time_s);
         let measured = match read {
             Ok(()) => sampled.and_then(|at| self.judge(at)),
             // Late or lost: held, until the budget runs out.
@@ -452,6 +464,12 @@ impl Controller {
             Err(fault) => self.stop(StopReason::LinkLost { fault }, time_s),
         }
 
+        let lifecycle = Lifecycle::of(self.connected, self.safety.stop().is_some(), self.active.mode());
+        if lifecycle != self.lifecycle {
+            self.emit(Event::Lifecycle { from: self.lifecycle, to: lifecycle }, time_s);
+            self.lifecycle = lifecycle;
+        }
+
         // Before the snapshot reads the holder: see `Feed::watch_lock`.
         let heartbeat_age_ms = self.lock.heartbeat_age_ms();
         let snapshot = self.snapshot(SnapshotParts {
@@ -474,6 +492,25 @@ impl Controller {
         }
         self.cycle += 1;
         self.running
+    }
+
+    /// Follows the link from the read's outcome: an answer means connected, a link known down
+    /// (refused, reset, the driver between reconnects) not; a late answer says nothing.
+    fn watch_link(&mut self, read: &Result<(), LinkFault>, time_s: f64) {
+        let connected = match read {
+            Ok(()) => true,
+            Err(LinkFault::Disconnected) => false,
+            Err(_) => self.connected,
+        };
+        let connections = self.board.connections();
+        if connected != self.connected || (connected && connections != self.connections) {
+            (self.connected, self.connections) = (connected, connections);
+            if !connected {
+                // Where the arm was is no place to start a mode from once the link is down.
+                self.last_good = None;
+            }
+            self.emit(Event::Link { connected, connections }, time_s);
+        }
     }
 
     /// `at` on the loop's clock, s.
@@ -589,6 +626,7 @@ impl Controller {
             status: self.active.status(),
             lock_holder: self.lock.live_holder(),
             stop: self.safety.stop(),
+            lifecycle: self.lifecycle,
             faulty_channels: self.safety.faulty_channels(),
             sensors_checked: self.safety.channels_checked(),
             settled: self.safety.settled(),

@@ -39,7 +39,7 @@ pub mod spacemouse;
 pub mod state;
 mod supervisor;
 
-pub use batch::{Connection, run_once, self_test_once};
+pub use batch::{Connection, LifecycleStep, RunReport, run_once, self_test_once};
 pub use error::ControlError;
 pub use latest::Latest;
 pub use modes::{ModeConfig, RunItem, RunOptions};

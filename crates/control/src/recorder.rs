@@ -355,6 +355,7 @@ const STATE_SCHEMA: &str = r#"{
     "status": {"type": "object", "properties": {"mode": {"type": "string"}}},
     "lock_holder": {"type": ["integer", "null"]},
     "stop": {"type": ["object", "null"]},
+    "lifecycle": {"enum": ["unconfigured", "inactive", "active", "error"], "description": "the loop's lifecycle state, as ros2_control names a hardware component's"},
     "dropped_records": {"type": "integer"},
     "dropped_events": {"type": "integer"}
   },

@@ -9,6 +9,46 @@ use crate::ControlError;
 use crate::io::{ANALOG_INPUTS, ANALOG_OUTPUTS, LinkFault};
 use crate::selftest::SelfTestReport;
 
+/// The loop's and the board's state, named as ros2_control names a hardware component's:
+/// a controls engineer reads the supervisor as one. Each change is an [`Event::Lifecycle`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Lifecycle {
+    /// Not connected to the board: before its first answer.
+    Unconfigured,
+    /// Connected, outputs parked (KMC on, pressure off): no mode drives the arm.
+    Inactive,
+    /// A mode drives the arm (or the self-test the loopback).
+    Active,
+    /// A stop is latched (the snapshot's `stop` says why) and the outputs are parked, until an
+    /// operator acknowledges it (or resets an emergency stop), which the loop refuses while the
+    /// link is down: then inactive.
+    Error,
+}
+
+impl Lifecycle {
+    /// Its snake_case name, as the recording and the pages say it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Lifecycle::Unconfigured => "unconfigured",
+            Lifecycle::Inactive => "inactive",
+            Lifecycle::Active => "active",
+            Lifecycle::Error => "error",
+        }
+    }
+
+    /// The state that a loop `connected` to its board, with a stop latched or not, in `mode`,
+    /// is in.
+    pub fn of(connected: bool, stopped: bool, mode: Mode) -> Self {
+        match (stopped, connected, mode) {
+            (true, _, _) => Lifecycle::Error,
+            (false, false, _) => Lifecycle::Unconfigured,
+            (false, true, Mode::Idle) => Lifecycle::Inactive,
+            (false, true, _) => Lifecycle::Active,
+        }
+    }
+}
+
 /// The operating modes (SPEC §6, Figs. 3.2–3.6).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -564,6 +604,7 @@ pub struct Snapshot {
     pub lock_holder: Option<u64>,
     /// The stop in force, if any.
     pub stop: Option<StopEvent>,
+    pub lifecycle: Lifecycle,
     /// A/D channels whose readings are bad now (bit `c` for channel `c`), the master's too.
     pub faulty_channels: u16,
     /// Every channel has been read well enough to judge: a mode may start.
@@ -586,6 +627,17 @@ pub enum Event {
     ModeChanged {
         from: Mode,
         to: Mode,
+    },
+    Lifecycle {
+        from: Lifecycle,
+        to: Lifecycle,
+    },
+    /// The link went down, or came up: the board answered (first, or again after the link
+    /// was down), or the driver made a new connection (`connections`: so far, one more is a
+    /// reconnect).
+    Link {
+        connected: bool,
+        connections: u64,
     },
     Stopped {
         stop: StopEvent,

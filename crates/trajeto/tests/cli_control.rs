@@ -123,6 +123,14 @@ fn run_completes_a_planned_trajectory_and_its_recording_reads_back() {
     assert_eq!(errors.len(), 6);
     assert!(errors.iter().all(|e| e.as_f64().is_some_and(|e| e < 6.0)), "{j}");
     assert!(j["duration_s"].as_f64().is_some_and(|t| t > 3.0));
+    // The lifecycle from the connection to the run's end (issue 18, item 4).
+    let steps: Vec<(&str, &str)> = j["lifecycle"]
+        .as_array()
+        .expect("the lifecycle's changes")
+        .iter()
+        .map(|c| (c["from"].as_str().unwrap_or("?"), c["to"].as_str().unwrap_or("?")))
+        .collect();
+    assert_eq!(steps, [("unconfigured", "inactive"), ("inactive", "active")], "{j}");
     let o = py("mcap_read.py", &[dir.path().join("run.mcap").to_str().expect("utf-8")]);
     assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
     let counts: serde_json::Value = serde_json::from_str(stdout(&o).trim()).expect("counts");
@@ -163,6 +171,8 @@ fn selftest_and_run_exit_codes_on_a_good_and_a_faulty_rig() {
     let j = json(&o);
     assert_eq!(j["result"], "stopped");
     assert!(j["reason"].as_str().is_some_and(|r| r.contains("A/D channel 4")), "{j}");
+    let last = j["lifecycle"].as_array().and_then(|l| l.last()).map(|c| c["to"].clone());
+    assert_eq!(last, Some(serde_json::json!("error")), "a stopped run ends in error: {j}");
 
     // No device is a failed self-test too (issue 15, item 8): exit 6, and JSON that says why.
     let o = run_in(dir.path(), &["selftest", "--io", "modbus://127.0.0.1:1"], "");

@@ -14,7 +14,7 @@ use trajeto_control::calibration::CalibrationStep;
 use trajeto_control::io::bit;
 use trajeto_control::io::map::{AD_RANGE, di};
 use trajeto_control::selftest::SelfTestReport;
-use trajeto_control::state::{AnimationModel, Event, Mode, RunSummary, Snapshot, TimedEvent};
+use trajeto_control::state::{AnimationModel, Event, Lifecycle, Mode, RunSummary, Snapshot, TimedEvent};
 use trajeto_control::{ControlError, Supervisor};
 
 use super::{Desk, EventLine};
@@ -116,6 +116,24 @@ fn describe(event: &TimedEvent) -> EventLine {
             json!({ "from": from.name(), "to": to.name() }),
             format!("mode {} → {}", name(*from), name(*to)),
             false,
+        ),
+        Event::Lifecycle { from, to } => line(
+            "lifecycle",
+            json!({ "from": from.name(), "to": to.name() }),
+            format!("lifecycle {} → {}", from.name(), to.name()),
+            *to == Lifecycle::Error,
+        ),
+        Event::Link { connected: true, connections } => line(
+            "link",
+            json!({ "connected": true, "connections": connections }),
+            format!("link up (connection {connections})"),
+            *connections > 1,
+        ),
+        Event::Link { connected: false, connections } => line(
+            "link",
+            json!({ "connected": false, "connections": connections }),
+            "link down".into(),
+            true,
         ),
         Event::Stopped { stop } => {
             let text = stop.reason.to_string();

@@ -157,6 +157,11 @@ pub trait IoBoard: Send + Sync + std::fmt::Debug {
     fn sample_time(&self) -> Option<SampleTime> {
         None
     }
+    /// Connections made to the device so far: one more is a reconnect, which the loop reports
+    /// (a board without connections has the one).
+    fn connections(&self) -> u64 {
+        1
+    }
 }
 
 impl<B: IoBoard + ?Sized> IoBoard for Box<B> {
@@ -168,6 +173,9 @@ impl<B: IoBoard + ?Sized> IoBoard for Box<B> {
     }
     fn sample_time(&self) -> Option<SampleTime> {
         (**self).sample_time()
+    }
+    fn connections(&self) -> u64 {
+        (**self).connections()
     }
 }
 

@@ -109,6 +109,8 @@ struct Slot {
     /// The last exchange's fault when it says the link is down or refuses us (not a timeout):
     /// both calls report it at once. Cleared by the next exchange that succeeds.
     known_fault: Option<LinkFault>,
+    /// Connections the client made so far: one more is a reconnect.
+    connections: u64,
     /// The board is gone: the client ends.
     closed: bool,
 }
@@ -138,6 +140,8 @@ pub struct ModbusBoard {
     taken: u64,
     /// When the last sample taken was asked for and answered.
     last_sample: Option<SampleTime>,
+    /// The client's connections as the last read saw them.
+    connections: u64,
     thread: Option<JoinHandle<()>>,
 }
 
@@ -153,8 +157,9 @@ impl ModbusBoard {
             .spawn(move || client_thread(address, options, &client, ready_tx))
             .map_err(ControlError::Thread)?;
         let connected = ready_rx.recv().unwrap_or_else(|_| Err(std::io::ErrorKind::BrokenPipe.into()));
+        let cycle_wait = options.cycle_wait;
         let board =
-            Self { address, shared, cycle_wait: options.cycle_wait, taken: 0, last_sample: None, thread: Some(thread) };
+            Self { address, shared, cycle_wait, taken: 0, last_sample: None, connections: 1, thread: Some(thread) };
         connected.map_err(|source| ControlError::Connect { address: address.to_string(), source })?;
         Ok(board)
     }
@@ -174,6 +179,7 @@ impl IoBoard for ModbusBoard {
         let wanted = slot.asked;
         self.shared.changed.notify_all();
         loop {
+            self.connections = slot.connections;
             if let Some(fault) = slot.known_fault {
                 return Err(fault);
             }
@@ -218,6 +224,10 @@ impl IoBoard for ModbusBoard {
     fn sample_time(&self) -> Option<SampleTime> {
         self.last_sample
     }
+
+    fn connections(&self) -> u64 {
+        self.connections
+    }
 }
 
 impl Drop for ModbusBoard {
@@ -236,6 +246,8 @@ struct Link {
     options: ModbusOptions,
     context: Option<Context>,
     last_attempt: Option<Instant>,
+    /// Connections made so far.
+    connections: u64,
 }
 
 impl Link {
@@ -247,6 +259,7 @@ impl Link {
         // Small requests back to back: Nagle's algorithm would hold each one for an ACK.
         stream.set_nodelay(true)?;
         self.context = Some(tcp::attach_slave(stream, Slave(UNIT_ID)));
+        self.connections += 1;
         Ok(())
     }
 
@@ -336,8 +349,9 @@ fn next_work(shared: &Shared, read_so_far: u64) -> Option<(Option<(OutputImage, 
     }
 }
 
-/// Notes an exchange's outcome: a fault other than a timeout is known to both calls.
-fn note(slot: &mut Slot, result: Result<(), LinkFault>) {
+/// Notes an exchange's outcome on `link`: a fault other than a timeout is known to both calls.
+fn note(slot: &mut Slot, link: &Link, result: Result<(), LinkFault>) {
+    slot.connections = link.connections;
     slot.known_fault = match result {
         Ok(()) | Err(LinkFault::Timeout) => None,
         Err(fault) => Some(fault),
@@ -362,14 +376,14 @@ fn client_thread(
         let _ = ready.send(Err(std::io::Error::other(format!("the Modbus client's thread: {e}"))));
         return;
     }
-    let mut link = Link { address, options, context: None, last_attempt: None };
+    let mut link = Link { address, options, context: None, last_attempt: None, connections: 0 };
     let _ = ready.send(runtime.block_on(link.connect()));
     let mut read_so_far = 0;
     while let Some((outputs, read)) = next_work(shared, read_so_far) {
         if let Some((outputs, number)) = outputs {
             let result = runtime.block_on(link.run(Some(outputs)));
             let mut slot = lock(&shared.slot);
-            note(&mut slot, result.map(|_| ()));
+            note(&mut slot, &link, result.map(|_| ()));
             slot.written = number;
             drop(slot);
             shared.changed.notify_all();
@@ -380,7 +394,7 @@ fn client_thread(
             let result = runtime.block_on(link.run(None));
             let time = SampleTime { asked, answered: Instant::now() };
             let mut slot = lock(&shared.slot);
-            note(&mut slot, result.map(|_| ()));
+            note(&mut slot, &link, result.map(|_| ()));
             slot.sample = Some(Answer { seq, result, time });
             drop(slot);
             shared.changed.notify_all();

@@ -15,7 +15,7 @@ use trajeto_control::io::parse_modbus_url;
 use trajeto_control::rig::{Fault, Rig, RigConfig, Servo};
 use trajeto_control::selftest::SelfTestOptions;
 use trajeto_control::state::{GripperAction, RunEnd};
-use trajeto_control::{Connection, RunItem, RunOptions, run_once, self_test_once};
+use trajeto_control::{Connection, LifecycleStep, RunItem, RunOptions, run_once, self_test_once};
 use trajeto_io::Disk;
 use trajeto_kin::Robot;
 use trajeto_plan::trajectory::Trajectory;
@@ -147,7 +147,7 @@ pub struct RunArgs {
 }
 
 #[derive(Serialize)]
-struct RunJson {
+struct RunJson<'a> {
     /// The cell the run was guarded against.
     cell: String,
     result: &'static str,
@@ -160,6 +160,8 @@ struct RunJson {
     max_period_ms: f64,
     /// How much longer than its timing the run took, s.
     slowed_s: f64,
+    /// The loop's lifecycle from the connection to the run's end.
+    lifecycle: &'a [LifecycleStep],
 }
 
 pub fn run(args: RunArgs, out: &mut Out) -> CliResult<Outcome> {
@@ -181,7 +183,8 @@ pub fn run(args: RunArgs, out: &mut Out) -> CliResult<Outcome> {
     connection.config.recording.ros = args.ros;
     let name = path.display().to_string();
     let items = vec![RunItem::new(name, &trajectory, args.gripper)];
-    let summary = run_once(connection, items, RunOptions { speed_percent: args.speed }, args.record)?;
+    let report = run_once(connection, items, RunOptions { speed_percent: args.speed }, args.record)?;
+    let summary = report.summary;
     let completed = summary.end == RunEnd::Completed;
     let result = if completed { "completed" } else { "stopped" };
     if args.json {
@@ -195,6 +198,7 @@ pub fn run(args: RunArgs, out: &mut Out) -> CliResult<Outcome> {
             late_cycles: summary.late_cycles,
             max_period_ms: summary.max_period_ms,
             slowed_s: summary.slowed_s,
+            lifecycle: &report.lifecycle,
         };
         writeln!(out, "{}", serde_json::to_string(&json)?)?;
     } else {
