@@ -64,6 +64,8 @@ pub struct CmkConfig {
     pub operator_lease: Duration,
     /// The control loop's scheduling (default: none asked).
     pub realtime: Realtime,
+    /// The pages' MCAP recordings also carry the joints as ROS 2 `/joint_states`. Default off.
+    pub ros: bool,
 }
 
 impl CmkConfig {
@@ -77,6 +79,7 @@ impl CmkConfig {
             max_operators: 1024,
             operator_lease: Duration::from_secs(30),
             realtime: Realtime::default(),
+            ros: false,
         }
     }
 }

@@ -213,6 +213,28 @@ fn the_lock_holder_jogs_the_others_watch_and_any_operator_stops_the_arm() {
 }
 
 #[test]
+fn serve_ros_records_the_joint_states_beside_the_json_channels() {
+    let dir = root();
+    let bench = Bench::start_with(dir.path(), |cmk| CmkConfig { ros: true, ..cmk });
+    let ana = bench.join("ana");
+    let lock = bench.ok(&ana, None, json!({ "op": "take_lock" }))["lock"].as_str().unwrap().to_string();
+    bench.ok(&ana, Some(&lock), json!({ "op": "start_recording", "path": "ros.mcap" }));
+    let from = bench.wait(5.0, &ana, &lock, |s| s["recording"] == "ros.mcap")["snapshot"]["cycle"].as_u64().unwrap();
+    bench.wait(5.0, &ana, &lock, |s| s["snapshot"]["cycle"].as_u64() > Some(from + 20));
+    bench.ok(&ana, Some(&lock), json!({ "op": "stop_recording" }));
+    let bytes = std::fs::read(dir.path().join("ros.mcap")).unwrap();
+    let mut joint_states = 0;
+    let mut topics = std::collections::BTreeSet::new();
+    for message in mcap::MessageStream::new(&bytes).unwrap() {
+        let message = message.unwrap();
+        joint_states += usize::from(message.channel.topic == "/joint_states");
+        topics.insert(message.channel.topic.clone());
+    }
+    assert!(joint_states >= 20, "{joint_states} joint states; topics {topics:?}");
+    assert!(topics.contains("/cmk/state"), "{topics:?}");
+}
+
+#[test]
 fn positions_recordings_and_runs_stay_inside_the_root() {
     let dir = root();
     let bench = Bench::start(dir.path());

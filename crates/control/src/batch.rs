@@ -41,6 +41,13 @@ impl Connection {
         let options = ModbusOptions { request_timeout: budget, cycle_wait, ..ModbusOptions::default() };
         Self { io, options, project, config }
     }
+
+    /// Connects to the device, the client's thread at the loop's priority (the loop waits on
+    /// it: a client starved by what the loop outranks would starve the loop).
+    pub fn board(&self) -> Result<ModbusBoard, ControlError> {
+        let priority = self.config.realtime.priority.filter(|&p| p > 0);
+        ModbusBoard::connect(self.io, ModbusOptions { priority, ..self.options })
+    }
 }
 
 /// A run as a command line reports it: its summary, and the loop's lifecycle from the
@@ -76,9 +83,7 @@ struct Alone {
 
 impl Alone {
     fn open(connection: Connection) -> Result<Self, ControlError> {
-        // The client thread at the loop's priority: the loop waits on it.
-        let priority = connection.config.realtime.priority.filter(|&p| p > 0);
-        let board = ModbusBoard::connect(connection.io, ModbusOptions { priority, ..connection.options })?;
+        let board = connection.board()?;
         let access = AccessControl::new(Duration::from_secs(1));
         let operator = access.add_operator("command line")?;
         let lock = access.acquire(&operator)?;

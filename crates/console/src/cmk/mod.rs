@@ -23,7 +23,6 @@ use tokio::sync::watch;
 use trajeto_app::Project;
 use trajeto_control::access::{AccessControl, OperatorId, OperatorToken};
 use trajeto_control::calibration::{Calibration, CalibrationWizard};
-use trajeto_control::io::ModbusBoard;
 use trajeto_control::rig::{Rig, RigConfig};
 use trajeto_control::selftest::SelfTestReport;
 use trajeto_control::state::RunSummary;
@@ -140,7 +139,8 @@ impl Cmk {
         let project = Project::new(source, ROBOT, robot.clone(), cell.cell);
         let mut connection = Connection::new(io, config.request_timeout, project, config.rate_hz);
         connection.config.realtime = config.realtime;
-        let board = ModbusBoard::connect(connection.io, connection.options)?;
+        connection.config.recording.ros = config.ros;
+        let board = connection.board()?;
         let access = AccessControl::new(config.heartbeat_timeout);
         let calibration = connection.config.calibration;
         let supervisor = Arc::new(Supervisor::start(connection.project, Box::new(board), connection.config, access)?);

@@ -57,6 +57,10 @@ pub struct ServeArgs {
     io_timeout_ms: u64,
     #[command(flatten)]
     realtime: RealtimeArgs,
+    /// The CMK page's MCAP recordings also carry the joints as ROS 2 `/joint_states`
+    /// (sensor_msgs/msg/JointState, CDR).
+    #[arg(long)]
+    ros: bool,
 }
 
 pub fn run(args: ServeArgs, out: &mut Out) -> CliResult<Outcome> {
@@ -71,6 +75,7 @@ pub fn run(args: ServeArgs, out: &mut Out) -> CliResult<Outcome> {
     let cmk = CmkConfig {
         request_timeout: Duration::from_millis(args.io_timeout_ms),
         realtime: args.realtime.realtime(),
+        ros: args.ros,
         ..CmkConfig::new(io)
     };
     let config = Config {
