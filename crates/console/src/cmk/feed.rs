@@ -129,12 +129,9 @@ fn describe(event: &TimedEvent) -> EventLine {
             format!("link up (connection {connections})"),
             *connections > 1,
         ),
-        Event::Link { connected: false, connections } => line(
-            "link",
-            json!({ "connected": false, "connections": connections }),
-            "link down".into(),
-            true,
-        ),
+        Event::Link { connected: false, connections } => {
+            line("link", json!({ "connected": false, "connections": connections }), "link down".into(), true)
+        }
         Event::Stopped { stop } => {
             let text = stop.reason.to_string();
             line(
