@@ -53,9 +53,9 @@ pub struct Hydraulics {
     /// joint held still steeply: its null pressure gain is some 30 % of the supply per 1 % of
     /// opening (Merritt; servovalve
     /// makers' data sheets), so a fraction of a percent of
-    /// opening breaks a healthy joint away. 2 % already makes the supervisor's follow check
-    /// stop the Kraft's J6 (its amplifier saturates at only 4° of error) at the start of a
-    /// motion, which a healthy arm must pass.
+    /// opening breaks a healthy joint away. 2 % (with a 1 % overlap) already made the
+    /// supervisor's follow check stop the Kraft's J6 (its amplifier saturates at only 4° of
+    /// error) at the start of a motion, in two runs of four; a healthy arm must pass it.
     pub breakaway_percent: f64,
     /// The share of the drive (% of full opening) the moving joint's Coulomb friction takes;
     /// a moving joint whose drive falls below it sticks again. Default 0.1: Coulomb friction
