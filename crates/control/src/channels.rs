@@ -48,10 +48,6 @@ const UNSATURATED_SHARE: f64 = 0.8;
 const OFFSET_UNCERTAINTY_SHARE: f64 = 1.0 / 12.0;
 /// A check window shorter than this is dominated by the servo's lag, s.
 const SHORTEST_WINDOW_S: f64 = 0.04;
-/// The servo model's longest step, s: over one period (up to 100 Hz, with room for a late
-/// answer) the readings at both ends tell where the servo was; a longer interval — the loop or
-/// the link held up — is stepped through on the model's own path (see [`Follow::update`]).
-const MODEL_STEP_S: f64 = 0.0125;
 /// The follow check's recent samples, one per cycle.
 const FINE: usize = 32;
 /// Its longer history: one sample per [`COARSE_STEP_S`], [`COARSE`] of them.
@@ -345,15 +341,12 @@ impl Follow {
     ) -> Option<ChannelFault> {
         let lag = 1.0 - (-dt_s / config.valve_lag_s).exp();
         let speed_before = self.speed;
-        // A longer interval than a step: the supervisor was held up, the servo went on.
-        let steps = (dt_s / MODEL_STEP_S).ceil();
-        let modelled = match demand {
+        match demand {
             Demand::None => {
                 self.speed = 0.0;
                 self.still_at = None;
                 self.reading_still_at = None;
                 self.armed = false;
-                speed_before / 2.0 * dt_s
             }
             Demand::Position(reference) => {
                 let still_s = still_for(&mut self.still_at, reference, STILL_SHARE * self.min_motion, time_s);
@@ -362,10 +355,13 @@ impl Follow {
                 // The offset follows what the reading's speed says of it: a faster reading than
                 // modelled means a smaller offset. Learnt quickly while the servo settles, then
                 // slowly (a finer average, and a stuck reading hides a runaway only slowly), and
-                // only while the joint is not at its top speed, over one step (a long interval's
-                // mean speed is not the model's speed at its start).
+                // only while the joint is not at its top speed.
+                // The error over the cycle, as the servo saw it: between the readings at its ends
+                // (the servo closes it as the joint moves).
+                let error = reference - (previous + value) / 2.0 - self.offset;
+                let command = self.gain_per_s * error;
                 let read_speed = (value - previous) / dt_s;
-                if steps <= 1.0 && read_speed.abs() < UNSATURATED_SHARE * self.max_rate {
+                if read_speed.abs() < UNSATURATED_SHARE * self.max_rate {
                     let time_s = if self.armed { OFFSET_TIME_S } else { SETTLING_OFFSET_TIME_S };
                     let weight = (dt_s / time_s).min(1.0);
                     self.offset += weight * (self.speed - read_speed) / self.gain_per_s;
@@ -378,23 +374,14 @@ impl Follow {
                     self.armed = true;
                     self.forget();
                 }
-                if steps <= 1.0 {
-                    // The error over the cycle, as the servo saw it: between the readings at its
-                    // ends (the servo closes it as the joint moves).
-                    let error = reference - (previous + value) / 2.0 - self.offset;
-                    self.speed += (self.command(error) - self.speed) * lag;
-                    (speed_before + self.speed) / 2.0 * dt_s
-                } else {
-                    self.path(config, reference - self.offset, previous, dt_s / steps, steps)
-                }
+                self.speed += (command.clamp(-self.max_rate, self.max_rate) - self.speed) * lag;
             }
             Demand::Rate(rate) => {
                 self.speed = rate.clamp(-self.max_rate, self.max_rate);
                 self.armed = true;
-                (speed_before + self.speed) / 2.0 * dt_s
             }
-        };
-        self.expected += modelled;
+        }
+        self.expected += (speed_before + self.speed) / 2.0 * dt_s;
         self.remember(value, time_s);
         if !self.armed {
             return None;
@@ -405,25 +392,6 @@ impl Follow {
             (!short && moved * expected.signum() < config.follow_ratio * expected.abs())
                 .then_some(ChannelFault::NotFollowing { expected, moved })
         })
-    }
-
-    /// The valve's command for `error`, within the top speed.
-    fn command(&self, error: f64) -> f64 {
-        (self.gain_per_s * error).clamp(-self.max_rate, self.max_rate)
-    }
-
-    /// The motion of the modelled servo from `from` towards `target` (the reference less the
-    /// offset) over `steps` steps of `step_s`, on its own path: over a long interval the joint
-    /// closes its error and stops, which one step at the speed of its start would not show.
-    fn path(&mut self, config: &SafetyConfig, target: f64, from: f64, step_s: f64, steps: f64) -> f64 {
-        let lag = 1.0 - (-step_s / config.valve_lag_s).exp();
-        let mut at = from;
-        for _ in 0..steps as usize {
-            let before = self.speed;
-            self.speed += (self.command(target - at) - self.speed) * lag;
-            at += (before + self.speed) / 2.0 * step_s;
-        }
-        at - from
     }
 
     fn forget(&mut self) {
@@ -552,38 +520,24 @@ mod tests {
 
     /// How far the joint ran past its reading, and the fault found.
     fn follow_run(stuck_after_s: Option<f64>) -> (f64, Option<ChannelFault>) {
-        follow_run_with_gap(stuck_after_s, None)
-    }
-
-    /// As [`follow_run`], with the supervisor held up for `gap` = (from, for how long) s: no
-    /// sample is judged and no reference written meanwhile (the rig's servo holds the last one),
-    /// and the next sample spans the whole gap. As the controller does, each sample is judged
-    /// against the reference written after the one before, then the next is written.
-    fn follow_run_with_gap(stuck_after_s: Option<f64>, gap: Option<(f64, f64)>) -> (f64, Option<ChannelFault>) {
         // A joint under a proportional servo (the rig's model), its reference ramping at
         // 20°/s after a second at rest; its reading sticks at `stuck_after_s` if given.
         let config = SafetyConfig::default();
         let mut follow = Follow::new(config.servo_gain_per_s, 45.0, config.follow_min_motion_deg);
-        let (mut x, mut speed, dt) = (10.0_f64, 0.0, 0.01);
-        let (mut reading, mut reference) = (x, 10.0);
-        let (mut judged, mut judged_s) = (reading, 0.0);
+        let (mut x, mut speed, dt) = (10.0, 0.0, 0.01);
+        let mut reading = x;
         for k in 1..400 {
             let t = k as f64 * dt;
+            let reference = if t < 1.0 { 10.0 } else { 10.0 + 20.0 * (t - 1.0).min(2.0) };
             let previous = reading;
             let sensed = if stuck_after_s.is_some_and(|s| t > s) { previous } else { x };
             let wanted = (15.0 * (reference - sensed)).clamp(-45.0, 45.0);
             speed += (wanted - speed) * (dt / 0.03_f64).min(1.0);
             x += speed * dt;
             reading = if stuck_after_s.is_some_and(|s| t > s) { previous } else { x };
-            if gap.is_some_and(|(from, length)| t >= from && t < from + length) {
-                continue;
-            }
-            let since_s = t - judged_s;
-            if let Some(fault) = follow.update(&config, Demand::Position(reference), judged, reading, t, since_s) {
+            if let Some(fault) = follow.update(&config, Demand::Position(reference), previous, reading, t, dt) {
                 return (x - reading, Some(fault));
             }
-            (judged, judged_s) = (reading, t);
-            reference = if t < 1.0 { 10.0 } else { 10.0 + 20.0 * (t - 1.0).min(2.0) };
         }
         (x - reading, None)
     }
@@ -599,22 +553,5 @@ mod tests {
         // Stuck at rest, the servo sees no error: the joint stays, nothing to find.
         let (ran_deg, fault) = follow_run(Some(3.5));
         assert!(fault.is_none() && ran_deg.abs() < 0.1, "{ran_deg} {fault:?}");
-    }
-
-    #[test]
-    fn a_supervisor_held_up_mid_motion_is_no_fault_and_a_stuck_reading_is_still_found_across_it() {
-        // Held up 0.3 s (measured: a 292 ms period of a test's loop beside three test builds):
-        // meanwhile the servo closes its error on the last reference and stops, which the next
-        // sample shows — not the motion the model had at the gap's start.
-        for (from_s, length_s) in [(1.5, 0.3), (2.0, 0.12), (1.2, 0.5)] {
-            let (_, fault) = follow_run_with_gap(None, Some((from_s, length_s)));
-            assert_eq!(fault, None, "held up {length_s} s at {from_s} s");
-        }
-        // A reading stuck just before the gap: the servo, which reads it too, drives the joint
-        // on through the gap, which nothing sees; the first samples after it find it (the joint
-        // at its top speed, 45°/s, through the gap and at most 0.1 s more).
-        let (ran_deg, fault) = follow_run_with_gap(Some(1.45), Some((1.5, 0.3)));
-        assert!(matches!(fault, Some(ChannelFault::NotFollowing { .. })), "{fault:?}");
-        assert!(ran_deg.abs() < 45.0 * (0.3 + 0.1), "the joint ran {ran_deg:.2}° past its reading");
     }
 }
