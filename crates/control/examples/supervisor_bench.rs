@@ -229,6 +229,8 @@ fn tracking(speed_percent: f64, servo_name: &str) -> Result<(), Error> {
     let planned = plan(&robot, &task, &PlanOptions::default(), &mut Job::unattended())?;
     let trajectory = Trajectory::from_radians(Header::named("rectangle"), &planned.points);
     let bench = start(Vec::new(), servo, 100.0, 0, Realtime::default())?;
+    // The loop refuses a run until it has checked the sensors.
+    bench.supervisor.wait_ready(Duration::from_secs(5)).ok_or("the sensors were not checked")?;
     let items = vec![RunItem::new("rectangle", &trajectory, None)];
     bench.supervisor.run(&bench.lock, items, RunOptions { speed_percent })?;
     loop {
