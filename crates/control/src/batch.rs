@@ -148,6 +148,7 @@ pub fn run_once(
             max_tracking_error_deg: [0.0; 6],
             duration_s: 0.0,
             late_cycles: 0,
+            missed_cycles: 0,
             max_period_ms: 0.0,
             slowed_s: 0.0,
         },

@@ -54,6 +54,7 @@ const LATE_PERIOD: f64 = 1.5;
 #[derive(Debug, Clone, Copy, Default)]
 struct Timing {
     late_cycles: u64,
+    missed_cycles: u64,
     max_period_s: f64,
     slowed_s: f64,
 }
@@ -211,6 +212,7 @@ impl Controller {
     fn emit(&mut self, mut event: Event, time_s: f64) {
         if let Event::RunFinished { summary } = &mut event {
             summary.late_cycles = self.run_timing.late_cycles;
+            summary.missed_cycles = self.run_timing.missed_cycles;
             summary.max_period_ms = self.run_timing.max_period_s * 1e3;
             summary.slowed_s = self.run_timing.slowed_s;
         }
@@ -396,8 +398,15 @@ impl Controller {
         let budget_ms = self.safety.config().max_sample_age_ms;
         let sample_age_ms = start.saturating_duration_since(self.last_sample).as_secs_f64() * 1e3;
         let late = sampled.is_none() || slow;
+        // The deadlines a long period passed without a cycle (the loop starts over from now
+        // rather than rush them: see `run_loop`).
+        let missed = match slow {
+            true => ((period_s / self.nominal_dt_s).round().max(1.0) as u64) - 1,
+            false => 0,
+        };
         for timing in [&mut self.timing, &mut self.run_timing] {
             timing.late_cycles += u64::from(late);
+            timing.missed_cycles += missed;
             timing.max_period_s = timing.max_period_s.max(period_s);
         }
 
@@ -608,6 +617,7 @@ impl Controller {
             io_write_us: p.write_us,
             overruns: self.overruns,
             late_cycles: self.timing.late_cycles,
+            missed_cycles: self.timing.missed_cycles,
             max_period_ms: self.timing.max_period_s * 1e3,
             sample_age_ms: p.sample_age_ms,
             link_fault: p.read_fault,

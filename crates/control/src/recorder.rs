@@ -328,6 +328,7 @@ const STATE_SCHEMA: &str = r#"{
     "link_fault": {"type": ["object", "null"], "description": "why this cycle's read failed"},
     "measured": {"type": "boolean", "description": "this cycle read a fresh, valid sample; when false (a held cycle: a late or lost answer, or a failed read) every measured field is null"},
     "late_cycles": {"type": "integer", "description": "cycles so far without a fresh sample (outputs held) or whose period exceeded 1.5 × the nominal one"},
+    "missed_cycles": {"type": "integer", "description": "cycles that never ran so far: the deadlines long periods passed without a cycle"},
     "max_period_ms": {"type": "number", "description": "the longest period so far"},
     "sample_age_ms": {"type": "number", "description": "age of the last valid sample at the cycle's start, from its request"},
     "slave_deg": {"type": ["array", "null"], "items": {"type": "number"}, "minItems": 6, "maxItems": 6},

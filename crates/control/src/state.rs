@@ -488,6 +488,8 @@ pub struct RunSummary {
     pub duration_s: f64,
     /// Late cycles during the run (see [`Snapshot::late_cycles`]).
     pub late_cycles: u64,
+    /// Cycles that never ran during the run (see [`Snapshot::missed_cycles`]).
+    pub missed_cycles: u64,
     /// The run's longest period, ms.
     pub max_period_ms: f64,
     /// How much longer than its timing the run took because its clock could not follow the
@@ -573,6 +575,9 @@ pub struct Snapshot {
     /// Late cycles so far: cycles without a fresh sample (the loop held its outputs), or whose
     /// period exceeded 1.5 × the nominal one.
     pub late_cycles: u64,
+    /// Cycles that never ran so far: the deadlines that long periods passed without a cycle
+    /// (a period of n nominal ones, rounded, missed n − 1).
+    pub missed_cycles: u64,
     /// The longest period so far, ms.
     pub max_period_ms: f64,
     /// How old the last valid sample is at this cycle's start, ms (from when it was asked

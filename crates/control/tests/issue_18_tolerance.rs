@@ -33,6 +33,8 @@ struct Faults {
     reads: AtomicU64,
     /// Reads answered with a timeout.
     lost: AtomicU64,
+    /// Hold the next read up this long, ms (the loop's thread stalled), then answer it.
+    stall_ms: AtomicU64,
 }
 
 /// The Modbus client, losing answers as `faults` says.
@@ -44,6 +46,8 @@ struct Lossy {
 
 impl IoBoard for Lossy {
     fn read(&mut self, inputs: &mut InputImage) -> Result<(), LinkFault> {
+        let stall_ms = self.faults.stall_ms.swap(0, Ordering::AcqRel);
+        std::thread::sleep(Duration::from_millis(stall_ms));
         let n = self.faults.reads.fetch_add(1, Ordering::AcqRel) + 1;
         let one_in = self.faults.one_in.load(Ordering::Acquire);
         match self.faults.mode.load(Ordering::Acquire) {
@@ -112,6 +116,24 @@ fn a_run_that_loses_one_answer_in_four_completes_and_counts_them() {
     let last = bench.supervisor.shutdown().unwrap();
     assert!(last.late_cycles >= faults.lost.load(Ordering::Acquire), "{} late", last.late_cycles);
     assert!(last.late_cycles < last.cycle / 2, "{} late of {}", last.late_cycles, last.cycle);
+}
+
+#[test]
+fn the_cycles_a_stalled_loop_never_ran_are_counted() {
+    let (bench, faults) = lossy_bench();
+    bench.hold(0.2);
+    let before = bench.supervisor.snapshot().unwrap();
+    faults.stall_ms.store(60, Ordering::Release);
+    let after = bench.wait(5.0, |s| s.cycle > before.cycle + 10 && faults.stall_ms.load(Ordering::Acquire) == 0);
+    // A 60 ms stall at 100 Hz passes about five deadlines (more on a loaded machine: each
+    // long period counts what it passed), and every one is counted.
+    let missed = after.missed_cycles - before.missed_cycles;
+    assert!(missed >= 5, "{missed} missed; {after:?}");
+    assert!(after.late_cycles > before.late_cycles);
+    let wall_cycles = ((after.time_s - before.time_s) * 100.0).round() as u64;
+    let ran = after.cycle - before.cycle;
+    let accounted = ran + missed;
+    assert!(accounted.abs_diff(wall_cycles) <= 3, "{ran} ran + {missed} missed of {wall_cycles} deadlines");
 }
 
 #[test]

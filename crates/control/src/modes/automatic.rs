@@ -153,6 +153,7 @@ impl Automatic {
             duration_s: self.elapsed_s,
             // The loop's own figures: the controller fills them in (see `Controller::emit`).
             late_cycles: 0,
+            missed_cycles: 0,
             max_period_ms: 0.0,
             slowed_s: 0.0,
         }

@@ -141,7 +141,7 @@ pub struct RunArgs {
     #[arg(long, value_name = "CELL.toml")]
     cell: Option<PathBuf>,
     /// `{"result", "reason", "points", "max_tracking_error_deg", "duration_s", "cell",
-    /// "late_cycles", "max_period_ms", "slowed_s"}`.
+    /// "late_cycles", "missed_cycles", "max_period_ms", "slowed_s", "lifecycle"}`.
     #[arg(long)]
     json: bool,
 }
@@ -157,6 +157,8 @@ struct RunJson<'a> {
     duration_s: f64,
     /// Cycles without a fresh sample or with a period over 1.5 × the nominal one.
     late_cycles: u64,
+    /// Cycles that never ran: the deadlines long periods passed.
+    missed_cycles: u64,
     max_period_ms: f64,
     /// How much longer than its timing the run took, s.
     slowed_s: f64,
@@ -196,6 +198,7 @@ pub fn run(args: RunArgs, out: &mut Out) -> CliResult<Outcome> {
             max_tracking_error_deg: summary.max_tracking_error_deg,
             duration_s: summary.duration_s,
             late_cycles: summary.late_cycles,
+            missed_cycles: summary.missed_cycles,
             max_period_ms: summary.max_period_ms,
             slowed_s: summary.slowed_s,
             lifecycle: &report.lifecycle,
