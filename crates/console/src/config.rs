@@ -66,6 +66,8 @@ pub struct CmkConfig {
     pub realtime: Realtime,
     /// The pages' MCAP recordings also carry the joints as ROS 2 `/joint_states`. Default off.
     pub ros: bool,
+    /// The busy wait that ends each control period, µs (`ControllerConfig::spin_us`). Default 0.
+    pub spin_us: u64,
 }
 
 impl CmkConfig {
@@ -80,6 +82,7 @@ impl CmkConfig {
             operator_lease: Duration::from_secs(30),
             realtime: Realtime::default(),
             ros: false,
+            spin_us: 0,
         }
     }
 }

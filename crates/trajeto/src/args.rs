@@ -32,11 +32,29 @@ pub struct RealtimeArgs {
     /// Pin the control loop to this CPU (0, 1, …).
     #[arg(long, value_name = "K")]
     pub cpu: Option<usize>,
+    /// End each control period with a busy wait of this long, µs (at most the period): a
+    /// steadier period on a kernel without full preemption, for the CPU it takes. Default
+    /// with `--rt-priority` N > 0: 2000; without: 0.
+    #[arg(long, value_name = "US", value_parser = clap::value_parser!(u64).range(0..=1_000_000))]
+    pub spin_us: Option<u64>,
 }
+
+/// The busy wait `--rt-priority` comes with: at 100 Hz beside a build it took the period's
+/// p99 deviation from 0.9 ms to 71 µs (BENCHMARKS.md, "CMK under load").
+const RT_SPIN_US: u64 = 2000;
 
 impl RealtimeArgs {
     pub fn realtime(&self) -> trajeto_control::Realtime {
         trajeto_control::Realtime { priority: self.rt_priority, lock_memory: self.lock_memory, cpu: self.cpu }
+    }
+
+    /// The busy wait at the end of each period of a loop at `rate_hz`, µs.
+    pub fn spin_us(&self, rate_hz: f64) -> u64 {
+        let asked = self.spin_us.unwrap_or(match self.rt_priority {
+            Some(p) if p > 0 => RT_SPIN_US,
+            _ => 0,
+        });
+        asked.min((1e6 / rate_hz.max(1.0)) as u64)
     }
 }
 

@@ -140,6 +140,7 @@ impl Cmk {
         let mut connection = Connection::new(io, config.request_timeout, project, config.rate_hz);
         connection.config.realtime = config.realtime;
         connection.config.recording.ros = config.ros;
+        connection.config.spin_us = config.spin_us;
         let board = connection.board()?;
         let access = AccessControl::new(config.heartbeat_timeout);
         let calibration = connection.config.calibration;

@@ -98,6 +98,7 @@ impl Io {
         let timeout = Duration::from_millis(self.io_timeout_ms);
         let mut connection = Connection::new(parse_modbus_url(&self.io)?, timeout, project, rate_hz);
         connection.config.realtime = self.realtime.realtime();
+        connection.config.spin_us = self.realtime.spin_us(rate_hz);
         Ok(connection)
     }
 }

@@ -72,11 +72,13 @@ pub fn run(args: ServeArgs, out: &mut Out) -> CliResult<Outcome> {
         Some(url) => IoLink::Modbus(parse_modbus_url(url)?),
         None => IoLink::VirtualRig,
     };
+    let cmk = CmkConfig::new(io);
     let cmk = CmkConfig {
         request_timeout: Duration::from_millis(args.io_timeout_ms),
         realtime: args.realtime.realtime(),
+        spin_us: args.realtime.spin_us(cmk.rate_hz),
         ros: args.ros,
-        ..CmkConfig::new(io)
+        ..cmk
     };
     let config = Config {
         bind: args.bind,
