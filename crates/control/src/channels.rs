@@ -381,7 +381,7 @@ impl Follow {
                 self.armed = true;
             }
         }
-        self.expected += (speed_before + self.speed) / 2.0 * dt_s;
+        self.expected += self.step(demand, speed_before, previous, dt_s);
         self.remember(value, time_s);
         if !self.armed {
             return None;
@@ -392,6 +392,23 @@ impl Follow {
             (!short && moved * expected.signum() < config.follow_ratio * expected.abs())
                 .then_some(ChannelFault::NotFollowing { expected, moved })
         })
+    }
+
+    /// The motion the model expects over the cycle: at the mean of its speeds at the cycle's
+    /// ends — but over a long cycle (the loop held up) a position servo closes its error and
+    /// stops, so never past the reference it had (the error at the cycle's start).
+    fn step(&self, demand: Demand, speed_before: f64, previous: f64, dt_s: f64) -> f64 {
+        let step = (speed_before + self.speed) / 2.0 * dt_s;
+        match demand {
+            Demand::Position(reference) => {
+                let room = reference - previous - self.offset;
+                match step * room > 0.0 {
+                    true => step.signum() * step.abs().min(room.abs()),
+                    false => step,
+                }
+            }
+            Demand::None | Demand::Rate(_) => step,
+        }
     }
 
     fn forget(&mut self) {
@@ -520,24 +537,38 @@ mod tests {
 
     /// How far the joint ran past its reading, and the fault found.
     fn follow_run(stuck_after_s: Option<f64>) -> (f64, Option<ChannelFault>) {
+        follow_run_with_gap(stuck_after_s, None)
+    }
+
+    /// As [`follow_run`], with the supervisor held up for `gap` = (from, for how long) s: no
+    /// sample is judged and no reference written meanwhile (the rig's servo holds the last one),
+    /// and the next sample spans the whole gap. As the controller does, each sample is judged
+    /// against the reference written after the one before, then the next is written.
+    fn follow_run_with_gap(stuck_after_s: Option<f64>, gap: Option<(f64, f64)>) -> (f64, Option<ChannelFault>) {
         // A joint under a proportional servo (the rig's model), its reference ramping at
         // 20°/s after a second at rest; its reading sticks at `stuck_after_s` if given.
         let config = SafetyConfig::default();
         let mut follow = Follow::new(config.servo_gain_per_s, 45.0, config.follow_min_motion_deg);
-        let (mut x, mut speed, dt) = (10.0, 0.0, 0.01);
-        let mut reading = x;
+        let (mut x, mut speed, dt) = (10.0_f64, 0.0, 0.01);
+        let (mut reading, mut reference) = (x, 10.0);
+        let (mut judged, mut judged_s) = (reading, 0.0);
         for k in 1..400 {
             let t = k as f64 * dt;
-            let reference = if t < 1.0 { 10.0 } else { 10.0 + 20.0 * (t - 1.0).min(2.0) };
             let previous = reading;
             let sensed = if stuck_after_s.is_some_and(|s| t > s) { previous } else { x };
             let wanted = (15.0 * (reference - sensed)).clamp(-45.0, 45.0);
             speed += (wanted - speed) * (dt / 0.03_f64).min(1.0);
             x += speed * dt;
             reading = if stuck_after_s.is_some_and(|s| t > s) { previous } else { x };
-            if let Some(fault) = follow.update(&config, Demand::Position(reference), previous, reading, t, dt) {
+            if gap.is_some_and(|(from, length)| t >= from && t < from + length) {
+                continue;
+            }
+            let since_s = t - judged_s;
+            if let Some(fault) = follow.update(&config, Demand::Position(reference), judged, reading, t, since_s) {
                 return (x - reading, Some(fault));
             }
+            (judged, judged_s) = (reading, t);
+            reference = if t < 1.0 { 10.0 } else { 10.0 + 20.0 * (t - 1.0).min(2.0) };
         }
         (x - reading, None)
     }
@@ -553,5 +584,22 @@ mod tests {
         // Stuck at rest, the servo sees no error: the joint stays, nothing to find.
         let (ran_deg, fault) = follow_run(Some(3.5));
         assert!(fault.is_none() && ran_deg.abs() < 0.1, "{ran_deg} {fault:?}");
+    }
+
+    #[test]
+    fn a_supervisor_held_up_mid_motion_is_no_fault_and_a_stuck_reading_is_still_found_across_it() {
+        // Held up 0.3 s (measured: a 292 ms period of a test's loop beside three test builds):
+        // meanwhile the servo closes its error on the last reference and stops, which the next
+        // sample shows — not the motion the model had at the gap's start.
+        for (from_s, length_s) in [(1.5, 0.3), (2.0, 0.12), (1.2, 0.5)] {
+            let (_, fault) = follow_run_with_gap(None, Some((from_s, length_s)));
+            assert_eq!(fault, None, "held up {length_s} s at {from_s} s");
+        }
+        // A reading stuck just before the gap: the servo, which reads it too, drives the joint
+        // on through the gap, which nothing sees; the first samples after it find it (the joint
+        // at its top speed, 45°/s, through the gap and at most 0.1 s more).
+        let (ran_deg, fault) = follow_run_with_gap(Some(1.45), Some((1.5, 0.3)));
+        assert!(matches!(fault, Some(ChannelFault::NotFollowing { .. })), "{fault:?}");
+        assert!(ran_deg.abs() < 45.0 * (0.3 + 0.1), "the joint ran {ran_deg:.2}° past its reading");
     }
 }
