@@ -140,6 +140,8 @@ pub(crate) struct Controller {
     last_update_s: Option<f64>,
     /// What the last fresh cycle wrote: a held cycle writes it again.
     held: Option<Approved>,
+    /// Outputs written but not yet taken by the device when the write returned.
+    on_its_way: Option<OutputImage>,
     inputs: InputImage,
     last_good: Option<Measured>,
     dropped_events: u64,
@@ -199,6 +201,7 @@ impl Controller {
             last_sample: Instant::now(),
             last_update_s: None,
             held: None,
+            on_its_way: None,
             inputs: InputImage::default(),
             last_good: None,
             dropped_events: 0,
@@ -466,7 +469,19 @@ impl Controller {
             self.held.unwrap_or_else(|| self.safety.stopped_outputs())
         };
         let write = self.board.write(approved.outputs());
-        self.safety.wrote(approved.outputs());
+        // The servo model starts a demand when the device has it. A write still on its way (a
+        // starved device) leaves the model on the one before, which the device has by the next
+        // cycle: one cycle behind, never without a demand.
+        let outputs = *approved.outputs();
+        let taken = if write.is_ok() && self.board.written() {
+            self.on_its_way = None;
+            Some(outputs)
+        } else {
+            self.on_its_way.replace(outputs)
+        };
+        if let Some(taken) = taken {
+            self.safety.wrote(&taken);
+        }
         let write_us = Instant::now().duration_since(read_done).as_secs_f64() * 1e6;
         match write {
             Ok(()) | Err(LinkFault::Timeout | LinkFault::Busy) => {}

@@ -23,6 +23,8 @@ use trajeto_plan::{Job, PlanOptions, Task, plan};
 /// What a [`Lossy`] board does with a read, beside answering it (0).
 const SILENT: u8 = 1;
 const DISCONNECTED: u8 = 2;
+/// Every write reaches the rig, but after the call returned (a starved device).
+const TAKEN_LATE: u8 = 3;
 
 /// The test's handle on a [`Lossy`] board.
 #[derive(Debug, Default)]
@@ -70,14 +72,23 @@ impl IoBoard for Lossy {
     fn sample_time(&self) -> Option<SampleTime> {
         self.inner.sample_time()
     }
+
+    fn written(&self) -> bool {
+        self.faults.mode.load(Ordering::Acquire) != TAKEN_LATE && self.inner.written()
+    }
 }
 
 /// A bench whose board loses answers as the returned handle says.
 fn lossy_bench() -> (Bench, Arc<Faults>) {
+    lossy_bench_with(&[])
+}
+
+/// [`lossy_bench`] on a rig with `rig_faults`.
+fn lossy_bench_with(rig_faults: &[&str]) -> (Bench, Arc<Faults>) {
     let faults = Arc::new(Faults::default());
     let handle = faults.clone();
     let bench =
-        Bench::through(rig_config(&[]), project(None), ControllerConfig::for_robot(&kraft()), |rig, options| {
+        Bench::through(rig_config(rig_faults), project(None), ControllerConfig::for_robot(&kraft()), |rig, options| {
             Box::new(Lossy { inner: ModbusBoard::connect(rig, options).unwrap(), faults: handle })
         });
     (bench, faults)
@@ -116,6 +127,33 @@ fn a_run_that_loses_one_answer_in_four_completes_and_counts_them() {
     let last = bench.supervisor.shutdown().unwrap();
     assert!(last.late_cycles >= faults.lost.load(Ordering::Acquire), "{} late", last.late_cycles);
     assert!(last.late_cycles < last.cycle / 2, "{} late of {}", last.late_cycles, last.cycle);
+}
+
+#[test]
+fn writes_a_device_takes_late_keep_the_follow_check_one_cycle_behind_not_blind() {
+    // Healthy: the run completes, the servo model a cycle behind the loop's writes.
+    let (bench, faults) = lossy_bench();
+    faults.mode.store(TAKEN_LATE, Ordering::Release);
+    let items = vec![RunItem::new("rectangle", &rectangle(), None)];
+    bench.supervisor.run(&bench.lock, items, RunOptions { speed_percent: 50.0 }).unwrap();
+    let finished = bench.event(30.0, |e| matches!(e, Event::RunFinished { .. }));
+    let Event::RunFinished { summary } = finished.event else { unreachable!() };
+    assert_eq!(summary.end, RunEnd::Completed, "{summary:?}");
+    drop(bench);
+
+    // A potentiometer stuck meanwhile is still found: the model never goes without a demand.
+    let (bench, faults) = lossy_bench_with(&["stuck-pot=2@1.0"]);
+    faults.mode.store(TAKEN_LATE, Ordering::Release);
+    let items = vec![RunItem::new("rectangle", &rectangle(), None)];
+    bench.supervisor.run(&bench.lock, items, RunOptions { speed_percent: 50.0 }).unwrap();
+    let stopped = bench.event(30.0, |e| matches!(e, Event::Stopped { .. } | Event::RunFinished { .. }));
+    let Event::Stopped { stop } = stopped.event else { panic!("the stuck J2 was not found: {stopped:?}") };
+    assert!(
+        matches!(stop.reason, StopReason::NotFollowing { channel, .. } if channel.0 == 1)
+            || matches!(stop.reason, StopReason::FollowingError { joint: 2, .. }),
+        "{}",
+        stop.reason
+    );
 }
 
 #[test]

@@ -162,6 +162,11 @@ pub trait IoBoard: Send + Sync + std::fmt::Debug {
     fn connections(&self) -> u64 {
         1
     }
+    /// The last `write` reached the device within the call (a slower one still goes out after
+    /// it): the safety layer's servo model starts a demand when the device has it.
+    fn written(&self) -> bool {
+        true
+    }
 }
 
 impl<B: IoBoard + ?Sized> IoBoard for Box<B> {
@@ -176,6 +181,9 @@ impl<B: IoBoard + ?Sized> IoBoard for Box<B> {
     }
     fn connections(&self) -> u64 {
         (**self).connections()
+    }
+    fn written(&self) -> bool {
+        (**self).written()
     }
 }
 

@@ -142,6 +142,8 @@ pub struct ModbusBoard {
     last_sample: Option<SampleTime>,
     /// The client's connections as the last read saw them.
     connections: u64,
+    /// The last write was written within its call.
+    written: bool,
     thread: Option<JoinHandle<()>>,
 }
 
@@ -158,8 +160,16 @@ impl ModbusBoard {
             .map_err(ControlError::Thread)?;
         let connected = ready_rx.recv().unwrap_or_else(|_| Err(std::io::ErrorKind::BrokenPipe.into()));
         let cycle_wait = options.cycle_wait;
-        let board =
-            Self { address, shared, cycle_wait, taken: 0, last_sample: None, connections: 1, thread: Some(thread) };
+        let board = Self {
+            address,
+            shared,
+            cycle_wait,
+            taken: 0,
+            last_sample: None,
+            connections: 1,
+            written: false,
+            thread: Some(thread),
+        };
         connected.map_err(|source| ControlError::Connect { address: address.to_string(), source })?;
         Ok(board)
     }
@@ -218,6 +228,7 @@ impl IoBoard for ModbusBoard {
             }
             slot = self.shared.wait(slot, Some(left));
         }
+        self.written = slot.written >= wanted;
         Ok(())
     }
 
@@ -227,6 +238,10 @@ impl IoBoard for ModbusBoard {
 
     fn connections(&self) -> u64 {
         self.connections
+    }
+
+    fn written(&self) -> bool {
+        self.written
     }
 }
 
