@@ -66,8 +66,9 @@ pub enum ControlError {
     Refused { command: &'static str, refusal: Refusal },
 
     /// The loop did not answer within a second: the command may still be carried out.
-    #[error("{command}: the controller did not answer in time")]
-    NoVerdict { command: &'static str },
+    /// `cycles`: how many the loop ran meanwhile (none: it is blocked, not slow).
+    #[error("{command}: the controller did not answer within a second (its loop ran {cycles} cycles meanwhile)")]
+    NoVerdict { command: &'static str, cycles: usize },
 
     /// A mode `set_mode` does not select.
     #[error("set_mode selects idle, master_slave, keyboard, space_mouse or animation, not {} (run and self_test have commands of their own)", mode.name())]
@@ -189,7 +190,9 @@ impl ControlError {
                     _ => refused,
                 }
             }
-            ControlError::NoVerdict { command } => code("no_verdict").text("command", command),
+            ControlError::NoVerdict { command, cycles } => {
+                code("no_verdict").text("command", command).count("cycles", *cycles)
+            }
             ControlError::NotAMode { mode } => code("bad_value")
                 .text("field", "mode")
                 .text("value", mode.name())

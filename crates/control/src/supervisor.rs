@@ -279,6 +279,7 @@ impl Supervisor {
         command: LoopCommand,
     ) -> Result<(), ControlError> {
         let (reply, verdict) = sync_channel::<Verdict>(1);
+        let queued_at = self.snapshot().map_or(0, |s| s.cycle);
         self.access.while_holding(lock, |operator| {
             self.record_command(Some(operator), name, detail);
             match self.commands.try_send(Queued { command, reply: Some(reply) }) {
@@ -290,7 +291,10 @@ impl Supervisor {
         match verdict.recv_timeout(VERDICT_WAIT) {
             Ok(Ok(())) => Ok(()),
             Ok(Err(refusal)) => Err(ControlError::Refused { command: name, refusal }),
-            Err(RecvTimeoutError::Timeout) => Err(ControlError::NoVerdict { command: name }),
+            Err(RecvTimeoutError::Timeout) => {
+                let cycles = self.snapshot().map_or(0, |s| s.cycle.saturating_sub(queued_at));
+                Err(ControlError::NoVerdict { command: name, cycles: usize::try_from(cycles).unwrap_or(usize::MAX) })
+            }
             Err(RecvTimeoutError::Disconnected) => Err(ControlError::NotRunning),
         }
     }

@@ -383,7 +383,10 @@ export default {
     en: 'the master-arm panel: the device is not the virtual rig: move the real master by hand',
     pt: 'painel do braço mestre: o dispositivo não é o rig virtual: mova o mestre real com a mão',
   },
-  'error.no_verdict': { en: '{command}: the control loop did not answer in time', pt: '{command}: o laço de controle não respondeu a tempo' },
+  'error.no_verdict': {
+    en: '{command}: the control loop did not answer within a second (it ran {cycles} cycles meanwhile)',
+    pt: '{command}: o laço de controle não respondeu em um segundo (rodou {cycles} ciclos enquanto isso)',
+  },
   'error.queue_full': { en: "the controller's command queue is full; try again", pt: 'a fila de comandos do controlador está cheia; tente de novo' },
   'error.not_running': { en: 'the controller is not running', pt: 'o controlador não está rodando' },
   'error.no_supervisor': {
