@@ -487,6 +487,18 @@ fn jogging_the_kraft_toward_the_panel_ends_in_a_collision_stop_before_it_touches
 }
 
 /// The rig's arm has caught up with its reference.
+/// Waits until the keyboard mode's reference has reached its target (it moves there at the jog
+/// speed: equal in two states in a row) and the joints have settled on it.
+fn wait_at_rest(bench: &Bench, who: (&str, &str)) {
+    let last = std::cell::RefCell::new(Value::Null);
+    bench.wait(20.0, who.0, who.1, |s| {
+        let reference = s["snapshot"]["reference_deg"].clone();
+        let still = *last.borrow() == reference;
+        *last.borrow_mut() = reference;
+        still && joints_settled(s)
+    });
+}
+
 fn joints_settled(state: &Value) -> bool {
     (0..6).all(|i| {
         let reference = state["snapshot"]["reference_deg"][i].as_f64().unwrap();
@@ -672,6 +684,8 @@ fn issue_16_every_refusal_answers_4xx_with_its_kind_and_the_arm_stays() {
         (status, body["kind"].as_str(), body["params"]["command"].as_str()),
         (400, Some("unreachable"), Some("jog"))
     );
+    // The last step reached may still be under way (its reference moves at the jog speed).
+    wait_at_rest(&bench, who);
     assert_still(&bench, who, bench.rig.state().slave_deg, 20);
     let events = |s: &Value| s["events"].as_array().cloned().unwrap_or_default();
     bench.wait(5.0, &ana, &lock, |s| events(s).iter().any(|e| e["kind"] == "unreachable"));
