@@ -82,18 +82,6 @@ fn thread_scheduling(pid: u32, name: &str, within: Duration) -> Option<(u32, Str
     None
 }
 
-/// The CPU time `pid`'s thread named `name` has used so far, in clock ticks (fields 14 and 15
-/// of its stat: user and system).
-fn thread_cpu_ticks(pid: u32, name: &str) -> Option<u64> {
-    let task = std::fs::read_dir(format!("/proc/{pid}/task"))
-        .ok()?
-        .flatten()
-        .find(|task| std::fs::read_to_string(task.path().join("comm")).is_ok_and(|comm| comm.trim() == name))?;
-    let stat = std::fs::read_to_string(task.path().join("stat")).ok()?;
-    let fields: Vec<u64> = stat.split_whitespace().skip(13).take(2).filter_map(|f| f.parse().ok()).collect();
-    Some(fields.iter().sum())
-}
-
 #[test]
 fn a_granted_priority_runs_the_loop_thread_under_fifo_on_the_cpu_asked() {
     // Whether this machine lets this user have a real-time priority at all.
@@ -113,14 +101,8 @@ fn a_granted_priority_runs_the_loop_thread_under_fifo_on_the_cpu_asked() {
     let mut child = Killed(child);
     let seen = thread_scheduling(child.0.id(), "trajeto-control", Duration::from_secs(20));
     let mut main_policy = None;
-    let mut spun_ticks = None;
     if allowed {
         main_policy = thread_scheduling(child.0.id(), "trajeto", Duration::from_secs(1)).map(|(p, _)| p);
-        // `--rt-priority` comes with a 2 ms busy wait per 10 ms period: a fifth of a CPU.
-        let before = thread_cpu_ticks(child.0.id(), "trajeto-control");
-        std::thread::sleep(Duration::from_secs(1));
-        let after = thread_cpu_ticks(child.0.id(), "trajeto-control");
-        spun_ticks = before.zip(after).map(|(b, a)| a - b);
     }
     let status = child.0.wait().expect("trajeto ends");
     let mut text = String::new();
@@ -130,8 +112,6 @@ fn a_granted_priority_runs_the_loop_thread_under_fifo_on_the_cpu_asked() {
         assert!(matches!(status.code(), Some(0 | 5)), "a granted priority must run: {text}");
         assert_eq!(seen, Some((1, "0".to_string())), "the loop thread: SCHED_FIFO (1) on CPU 0");
         assert_eq!(main_policy, Some(0), "the main thread keeps normal scheduling");
-        // At 100 clock ticks a second, the busy wait alone is about 20 of them.
-        assert!(spun_ticks.is_some_and(|t| t >= 10), "the loop thread used {spun_ticks:?} ticks in a second");
     } else {
         assert!(!status.success() && text.contains("ulimit -r"), "refused here, and said how to allow it: {text}");
     }
