@@ -123,15 +123,16 @@ fn describe(event: &TimedEvent) -> EventLine {
             format!("lifecycle {} → {}", from.name(), to.name()),
             *to == Lifecycle::Error,
         ),
-        Event::Link { connected: true, connections } => line(
+        Event::Link { connected, connections } => line(
             "link",
-            json!({ "connected": true, "connections": connections }),
-            format!("link up (connection {connections})"),
-            *connections > 1,
+            json!({ "connected": connected, "connections": connections }),
+            match connected {
+                true => format!("link up (connection {connections})"),
+                false => "link down".into(),
+            },
+            // A reconnect, or the link going down, is worth an operator's eye.
+            !connected || *connections > 1,
         ),
-        Event::Link { connected: false, connections } => {
-            line("link", json!({ "connected": false, "connections": connections }), "link down".into(), true)
-        }
         Event::Stopped { stop } => {
             let text = stop.reason.to_string();
             line(

@@ -13,7 +13,7 @@ use crate::state::{Event, GripperAction, Jog, Refusal, StopReason, Velocity};
 /// off-line solver's 7 restarts would be up to 400 iterations, a large share of a 1 kHz
 /// cycle). A space-mouse step (a millimetre or two) converges in two or three; a keyboard
 /// step (up to 100 mm, 5° per iteration) in about twenty.
-pub(crate) const IK_ITERATIONS: usize = 50;
+const IK_ITERATIONS: usize = 50;
 
 /// The inverse kinematics of a jog: tight tolerances, joints held at their limits, within
 /// [`IK_ITERATIONS`].
